@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<!-- The world node alone: the Stage-like simulator in place of Gazebo. -->
+<launch>
+  <arg name="world" default="train" doc="A shipped world (train, test1, test2, test3) or a path to a world YAML."/>
+  <arg name="mode" default="realtime" doc="realtime: tick on a timer; lockstep: each /r1/cmd_vel advances one control period."/>
+  <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as possible."/>
+  <arg name="seed" default="0" doc="Seed of the first episode."/>
+  <arg name="noise_std" default="0.0" doc="Laser range noise standard deviation, m."/>
+  <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>
+  <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config."/>
+  <arg name="required" default="false" doc="End the whole launch when the world node exits."/>
+
+  <param name="use_sim_time" value="true"/>
+
+  <node pkg="drl_nav" type="world_node" name="world_node" output="screen" required="$(arg required)">
+    <rosparam command="load" file="$(find drl_nav)/config/world.yaml"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="mode" value="$(arg mode)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="sim/laser/noise_std" value="$(arg noise_std)"/>
+    <param name="sim/laser/dropout" value="$(arg dropout)"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drl_nav)/rviz/drl_nav.rviz"/>
+</launch>

@@ -1,0 +1,72 @@
+"""Atomic checkpoint files with clear errors.
+
+A checkpoint is a ``torch.save`` of a plain dict holding only tensors, numbers, strings, lists and dicts, so that
+it loads with ``weights_only=True`` (no code runs on load).  numpy arrays are stored as tensors.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from typing import Any, Dict
+
+import numpy as np
+import torch
+
+FORMAT = "drl_nav.agents/1"
+"""Value of the ``format`` key written into every checkpoint."""
+
+
+class CheckpointError(RuntimeError):
+    """A checkpoint is missing, unreadable, or does not match what was asked for; the message names the file."""
+
+
+def arrays_to_tensors(value: Any) -> Any:
+    """Recursively replace numpy arrays by tensors (for weights-only pickling)."""
+    if isinstance(value, np.ndarray):
+        return torch.from_numpy(np.ascontiguousarray(value))
+    if isinstance(value, dict):
+        return {k: arrays_to_tensors(v) for k, v in value.items()}
+    return value
+
+
+def tensors_to_arrays(value: Any) -> Any:
+    """Inverse of :func:`arrays_to_tensors`."""
+    if isinstance(value, torch.Tensor):
+        return value.numpy()
+    if isinstance(value, dict):
+        return {k: tensors_to_arrays(v) for k, v in value.items()}
+    return value
+
+
+def save_atomic(payload: Dict[str, Any], path: str) -> None:
+    """Write ``payload`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    handle, tmp = tempfile.mkstemp(prefix=".%s." % os.path.basename(path), suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            torch.save(payload, stream)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def load_checkpoint(path: str) -> Dict[str, Any]:
+    """Read a checkpoint written by :func:`save_atomic`; raise :class:`CheckpointError` if absent or corrupt."""
+    if not os.path.isfile(path):
+        raise CheckpointError("checkpoint %s: file not found" % path)
+    try:
+        try:
+            payload = torch.load(path, map_location="cpu", weights_only=True)
+        except TypeError:  # torch < 1.13 has no weights_only
+            payload = torch.load(path, map_location="cpu")
+    except Exception as exc:  # unpickling raises many types; all mean "not a readable checkpoint"
+        raise CheckpointError("checkpoint %s: cannot be read (%s: %s)" % (path, type(exc).__name__, exc))
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
+        raise CheckpointError("checkpoint %s: expected format '%s', found %r" % (path, FORMAT, found))
+    return payload

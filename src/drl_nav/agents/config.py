@@ -1,0 +1,96 @@
+"""Hyperparameters of the agents and of the training loop, written once, with their defaults.
+
+``AgentConfig`` is everything the learner and its replay buffer need; ``TrainerConfig`` is the schedule of a
+training run (epochs, evaluation, seeds).  Both are built from YAML sections with
+:func:`drl_nav.config.build_config`, which rejects unknown keys.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Tuple
+
+AGENT_NAMES: Tuple[str, ...] = ("td3", "gru_td3", "gru_attention_td3")
+"""The three compared agents; they differ only in the history encoder."""
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """TD3 hyperparameters shared by all three agents (actions are in [-1, 1]^2 inside the agent)."""
+
+    agent: str = "td3"
+    """Which encoder to plug in: 'td3' (current state only), 'gru_td3' or 'gru_attention_td3'."""
+    history_length: int = 8
+    """L: number of states (the current one included) the recurrent encoders see; 'td3' always uses 1."""
+    hidden_sizes: Tuple[int, ...] = (128, 128)
+    """Fully connected head: width of the current-state path, then of the layers after the memory is joined."""
+    gru_hidden: int = 64
+    """Hidden units of the GRU memory path (recurrent agents)."""
+    attention_size: int = 64
+    """Width of the additive attention scorer, score_t = v . tanh(W h_t + b) (gru_attention_td3)."""
+    share_critic_encoder: bool = True
+    """Both Q heads read one history summary (one GRU); False gives each twin critic its own GRU (slower)."""
+    actor_lr: float = 3e-4
+    """Adam learning rate of the actor."""
+    critic_lr: float = 3e-4
+    """Adam learning rate of the twin critic."""
+    gamma: float = 0.99
+    """Discount factor."""
+    tau: float = 0.005
+    """Soft (Polyak) target update rate."""
+    policy_noise: float = 0.2
+    """Std of the Gaussian target-policy smoothing noise, in normalised action units."""
+    noise_clip: float = 0.5
+    """Target-policy smoothing noise is clipped to [-noise_clip, noise_clip]."""
+    policy_delay: int = 2
+    """Actor and target networks are updated once every policy_delay critic updates."""
+    batch_size: int = 64
+    """Transitions (windows) per gradient update."""
+    buffer_size: int = 200_000
+    """Replay capacity in transitions (a ring: the oldest are overwritten)."""
+    start_steps: int = 2000
+    """Env steps with uniform random actions before the policy acts; updates start after them."""
+    expl_noise_start: float = 0.2
+    """Std of the Gaussian exploration noise added to the policy's actions at the first policy step."""
+    expl_noise_end: float = 0.05
+    """Std of the exploration noise after the linear decay."""
+    expl_noise_decay_steps: int = 100_000
+    """Env steps over which the exploration std falls linearly from expl_noise_start to expl_noise_end."""
+    train_every: int = 1
+    """Run the updates every train_every env steps."""
+    updates_per_train: int = 1
+    """Gradient updates each time training runs (updates per env step = updates_per_train / train_every)."""
+
+    def __post_init__(self) -> None:
+        if self.agent not in AGENT_NAMES:
+            raise ValueError("agent must be one of %s, got '%s'" % (", ".join(AGENT_NAMES), self.agent))
+        if self.history_length < 1 or not self.hidden_sizes or min(self.hidden_sizes) < 1:
+            raise ValueError("history_length and hidden_sizes must be positive")
+        if self.policy_delay < 1 or self.train_every < 1 or self.updates_per_train < 0:
+            raise ValueError("policy_delay and train_every must be >= 1, updates_per_train >= 0")
+
+    def exploration_std(self, env_steps: int) -> float:
+        """Exploration noise std after ``env_steps`` env steps (linear decay, then constant)."""
+        fraction = min(1.0, max(0, env_steps - self.start_steps) / max(1, self.expl_noise_decay_steps))
+        return self.expl_noise_start + fraction * (self.expl_noise_end - self.expl_noise_start)
+
+
+@dataclass(frozen=True)
+class TrainerConfig:
+    """Schedule of one in-process training run."""
+
+    epochs: int = 100
+    """Number of epochs; each is steps_per_epoch env steps followed by an evaluation."""
+    steps_per_epoch: int = 5000
+    """K: env steps per epoch.  An episode still running at the end of an epoch is stored as truncated."""
+    eval_episodes: int = 10
+    """Noise-free evaluation episodes after every epoch; their mean return is R_epoch."""
+    seed: int = 0
+    """Seed of the networks, the replay sampling, the exploration noise and the training env resets."""
+    eval_seed: int = 1_000_000
+    """Evaluation episode i of every epoch resets the eval env with seed eval_seed + i."""
+    torch_threads: int = 1
+    """torch.set_num_threads for the run (small networks: 1 thread avoids synchronisation overhead)."""
+    progress: bool = True
+    """Draw a one-line progress bar on stderr."""
+    save_replay: bool = True
+    """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""

@@ -1,0 +1,243 @@
+"""TD3 (Fujimoto et al. 2018), one learner for all three agents; only the plugged-in encoder differs.
+
+Follows sfujim/TD3: twin critics with the minimum of the two in the target, target-policy smoothing (clipped
+noise), actor and target networks updated every ``policy_delay`` critic updates, soft target updates.
+"""
+from __future__ import annotations
+
+import copy
+from typing import Any, Dict, List, NamedTuple, Optional, Sequence
+
+import numpy as np
+import torch
+from torch import Tensor
+
+from drl_nav.agents.checkpoint import FORMAT, CheckpointError, load_checkpoint, save_atomic
+from drl_nav.agents.config import AgentConfig
+from drl_nav.agents.encoders import EncoderCall, encode_jointly, make_encoder
+from drl_nav.agents.networks import Actor, TwinCritic
+from drl_nav.agents.replay import ReplaySample
+from drl_nav.config import build_config, config_to_dict
+
+ARCHITECTURE_KEYS = ("history_length", "hidden_sizes", "gru_hidden", "attention_size", "share_critic_encoder")
+"""Config fields that must match between a checkpoint and the learner it is loaded into."""
+
+
+class Batch(NamedTuple):
+    """A training batch as tensors: B windows of L states (see :class:`~drl_nav.agents.replay.ReplaySample`)."""
+
+    obs: Tensor
+    mask: Tensor
+    action: Tensor
+    reward: Tensor
+    """(B, 1)"""
+    next_obs: Tensor
+    next_mask: Tensor
+    terminated: Tensor
+    """(B, 1) 1.0 where the next state is terminal; truncation is deliberately absent (it bootstraps)."""
+
+    @classmethod
+    def from_replay(cls, sample: ReplaySample) -> "Batch":
+        t = torch.from_numpy
+        return cls(t(sample.obs), t(sample.obs_mask), t(sample.action), t(sample.reward).unsqueeze(1),
+                   t(sample.next_obs), t(sample.next_mask), t(sample.terminated).unsqueeze(1))
+
+
+class TrainStats(NamedTuple):
+    """Scalars of one update; ``actor_loss`` is nan on updates without a (delayed) actor step."""
+
+    critic_loss: float
+    actor_loss: float
+    mean_q: float
+
+
+def polyak_update(params: Sequence[Tensor], target_params: Sequence[Tensor], tau: float) -> None:
+    """Soft update in place: target <- tau * param + (1 - tau) * target."""
+    with torch.no_grad():
+        if hasattr(torch, "_foreach_lerp_"):
+            torch._foreach_lerp_(list(target_params), list(params), tau)
+        else:  # pragma: no cover - old torch
+            for p, tp in zip(params, target_params):
+                tp.lerp_(p, tau)
+
+
+def make_adam(params: List[Tensor], lr: float) -> torch.optim.Optimizer:
+    """Adam with the fused CPU kernel where torch has it (one call instead of one per tensor)."""
+    try:
+        return torch.optim.Adam(params, lr=lr, fused=True)
+    except (TypeError, RuntimeError):  # pragma: no cover - torch < 2.4
+        return torch.optim.Adam(params, lr=lr)
+
+
+class TD3:
+    """The learner: ``select_action``, ``train``, ``save``, ``load`` (as in sfujim/TD3)."""
+
+    def __init__(self, config: AgentConfig, state_dim: int = 24, action_dim: int = 2, seed: int = 0) -> None:
+        self.config = config
+        self.agent = config.agent
+        self.state_dim = state_dim
+        self.action_dim = action_dim
+        # One generator seeds the initial weights and then draws the target-policy smoothing noise.
+        self.generator = torch.Generator().manual_seed(int(seed))
+        critic_members = 1 if config.share_critic_encoder else 2
+        self.actor = Actor(self._encoder(1), state_dim, action_dim, config.hidden_sizes, self.generator)
+        self.critic = TwinCritic(self._encoder(critic_members), state_dim, action_dim, config.hidden_sizes,
+                                 self.generator)
+        self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
+        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        self._actor_params = list(self.actor.parameters())
+        self._critic_params = list(self.critic.parameters())
+        self._actor_target_params = list(self.actor_target.parameters())
+        self._critic_target_params = list(self.critic_target.parameters())
+        self.actor_optimizer = make_adam(self._actor_params, config.actor_lr)
+        self.critic_optimizer = make_adam(self._critic_params, config.critic_lr)
+        self.total_it = 0
+        self.last_attention: Optional[np.ndarray] = None
+        """(L,) attention weights of the last :meth:`select_action` (gru_attention_td3), else None."""
+
+    def _encoder(self, n: int):
+        c = self.config
+        return make_encoder(c.agent, n, self.state_dim, c.gru_hidden, c.attention_size, self.generator)
+
+    @property
+    def history_length(self) -> int:
+        """Window length this learner trains and acts on (1 for 'td3')."""
+        return 1 if self.actor.encoder.out_dim == 0 else self.config.history_length
+
+    def select_action(self, window: np.ndarray, mask: Optional[np.ndarray] = None) -> np.ndarray:
+        """Deterministic action in [-1, 1]^A for a (L, D) window (oldest first) or a (D,) state."""
+        window = np.asarray(window, dtype=np.float32)
+        if window.ndim == 1:
+            window = window[None]
+        if mask is None:
+            mask = np.ones(window.shape[0], dtype=np.float32)
+        with torch.inference_mode():
+            w = torch.from_numpy(window).unsqueeze(0)
+            m = torch.from_numpy(np.asarray(mask, dtype=np.float32)).unsqueeze(0)
+            encoded = encode_jointly([EncoderCall(self.actor.encoder, w, m)])[0]
+            action = self.actor.policy(encoded.memory, w[:, -1])[0].numpy()
+        self.last_attention = None if encoded.attention is None else encoded.attention[0, 0].numpy()
+        return action
+
+    def attention_weights(self, window: np.ndarray, mask: Optional[np.ndarray] = None) -> Optional[np.ndarray]:
+        """The actor's (L,) attention weights over ``window`` (None for agents without attention)."""
+        self.select_action(window, mask)
+        return self.last_attention
+
+    def train(self, batch: Batch) -> TrainStats:
+        """One critic update, and every ``policy_delay``-th call an actor and target update."""
+        c = self.config
+        self.total_it += 1
+        state, next_state = batch.obs[:, -1], batch.next_obs[:, -1]
+
+        # Summarise the histories in one batched pass: target networks read the next windows, the critic the
+        # current ones (the encoders do not see actions, so all three can run before any head).
+        next_pi, next_q, current = encode_jointly([
+            EncoderCall(self.actor_target.encoder, batch.next_obs, batch.next_mask),
+            EncoderCall(self.critic_target.encoder, batch.next_obs, batch.next_mask),
+            EncoderCall(self.critic.encoder, batch.obs, batch.mask),
+        ])
+        with torch.no_grad():
+            # Select action according to the target policy and add clipped noise (target policy smoothing)
+            noise = torch.randn(batch.action.shape, generator=self.generator).mul_(c.policy_noise)
+            noise.clamp_(-c.noise_clip, c.noise_clip)
+            next_action = (self.actor_target.policy(next_pi.memory, next_state) + noise).clamp_(-1.0, 1.0)
+            # Compute the target Q value: r + gamma * (1 - terminated) * min(Q1', Q2'); truncation bootstraps
+            target_q = self.critic_target.q_values(next_q.memory, next_state, next_action).min(dim=0).values
+            target_q = batch.reward + c.gamma * (1.0 - batch.terminated) * target_q
+
+        # Get current Q estimates
+        current_q = self.critic.q_values(current.memory, state, batch.action)
+        # Compute critic loss: MSE(Q1, y) + MSE(Q2, y)
+        critic_loss = (current_q - target_q).pow(2).mean(dim=(1, 2)).sum()
+        # Optimize the critic
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_optimizer.step()
+
+        actor_loss = float("nan")
+        # Delayed policy updates
+        if self.total_it % c.policy_delay == 0:
+            # Compute actor loss: -Q1(s, pi(s)); Q1's history summary needs no gradient (it ignores the action)
+            q1_history, pi_history = encode_jointly([
+                EncoderCall(self.critic.encoder, batch.obs, batch.mask, frozen=True, members=slice(0, 1)),
+                EncoderCall(self.actor.encoder, batch.obs, batch.mask),
+            ])
+            action = self.actor.policy(pi_history.memory, state)
+            loss = -self.critic.q1(q1_history.memory, state, action).mean()
+            # Optimize the actor (gradients reach the actor's parameters only)
+            self.actor_optimizer.zero_grad(set_to_none=True)
+            loss.backward(inputs=self._actor_params)
+            self.actor_optimizer.step()
+            actor_loss = loss.item()
+            # Update the frozen target models
+            polyak_update(self._critic_params, self._critic_target_params, c.tau)
+            polyak_update(self._actor_params, self._actor_target_params, c.tau)
+        return TrainStats(critic_loss.item(), actor_loss, current_q[0].mean().item())
+
+    # ----------------------------------------------------------------------------------------------- checkpoints
+    def state_dict(self) -> Dict[str, Any]:
+        """Networks, target networks, optimizers, update counter and noise generator state."""
+        return {
+            "actor": self.actor.state_dict(), "actor_target": self.actor_target.state_dict(),
+            "critic": self.critic.state_dict(), "critic_target": self.critic_target.state_dict(),
+            "actor_optimizer": self.actor_optimizer.state_dict(),
+            "critic_optimizer": self.critic_optimizer.state_dict(),
+            "total_it": self.total_it, "generator": self.generator.get_state(),
+        }
+
+    def load_state_dict(self, state: Dict[str, Any]) -> None:
+        for name in ("actor", "actor_target", "critic", "critic_target", "actor_optimizer", "critic_optimizer"):
+            getattr(self, name).load_state_dict(state[name])
+        self.total_it = int(state["total_it"])
+        self.generator.set_state(state["generator"])
+
+    def save(self, path: str, extra: Optional[Dict[str, Any]] = None) -> None:
+        """Write an atomic checkpoint; ``extra`` (e.g. trainer and replay state) is stored beside the learner."""
+        save_atomic({
+            "format": FORMAT, "agent": self.agent, "config": config_to_dict(self.config),
+            "state_dim": self.state_dim, "action_dim": self.action_dim,
+            "learner": self.state_dict(), "extra": extra or {},
+        }, path)
+
+    def load(self, path: str) -> Dict[str, Any]:
+        """Restore from ``path``; return its ``extra`` dict.  A checkpoint of another agent or architecture
+        raises :class:`CheckpointError`."""
+        payload = load_checkpoint(path)
+        check_compatible(payload, path, self.agent, self.config, self.state_dim, self.action_dim)
+        try:
+            self.load_state_dict(payload["learner"])
+        except (KeyError, RuntimeError, ValueError) as exc:
+            raise CheckpointError("checkpoint %s: cannot restore the %s learner (%s)" % (path, self.agent, exc))
+        return payload.get("extra", {})
+
+    @classmethod
+    def from_checkpoint(cls, path: str, agent: Optional[str] = None) -> "TD3":
+        """Build the learner a checkpoint describes (for deployment); ``agent`` is the expected agent name."""
+        payload = load_checkpoint(path)
+        try:
+            config = build_config(AgentConfig, payload["config"], source="%s: config" % path)
+            learner = cls(config, int(payload["state_dim"]), int(payload["action_dim"]))
+        except (KeyError, ValueError) as exc:
+            raise CheckpointError("checkpoint %s: invalid learner description (%s)" % (path, exc))
+        if agent is not None and agent != learner.agent:
+            raise CheckpointError("checkpoint %s: expected agent '%s', found '%s'" % (path, agent, learner.agent))
+        learner.load(path)
+        return learner
+
+
+def check_compatible(payload: Dict[str, Any], path: str, agent: str, config: AgentConfig, state_dim: int,
+                     action_dim: int) -> None:
+    """Raise :class:`CheckpointError` naming expected vs found if ``payload`` cannot load into this learner."""
+    found_agent = payload.get("agent")
+    if found_agent != agent:
+        raise CheckpointError("checkpoint %s: expected agent '%s', found '%s'" % (path, agent, found_agent))
+    expected = config_to_dict(config)
+    found = payload.get("config", {})
+    wrong = ["%s expected %r found %r" % (k, expected[k], found.get(k)) for k in ARCHITECTURE_KEYS
+             if found.get(k) != expected[k]]
+    if payload.get("state_dim") != state_dim or payload.get("action_dim") != action_dim:
+        wrong.append("state/action size expected %d/%d found %s/%s" % (
+            state_dim, action_dim, payload.get("state_dim"), payload.get("action_dim")))
+    if wrong:
+        raise CheckpointError("checkpoint %s (agent '%s'): %s" % (path, agent, "; ".join(wrong)))

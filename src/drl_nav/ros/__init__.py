@@ -1,0 +1,1 @@
+"""Thin rospy nodes around the drl_nav core. The only package that imports rospy."""

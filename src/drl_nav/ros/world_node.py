@@ -1,0 +1,209 @@
+"""The world node: the Stage-like simulator behind ROS topics, in place of Gazebo."""
+from __future__ import annotations
+
+import math
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any, Dict
+
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+
+from ..config import ConfigError, build_config
+from ..sim import SimConfig, Simulator, World, WorldFileError
+from ..sim.simulator import ResetError
+from ..sim.types import Pose2D
+from . import conversions as conv
+from .params import read_config
+
+MODES = ("realtime", "lockstep")
+
+
+@dataclass
+class WorldNodeConfig:
+    """The world node's ``~params``."""
+
+    world: str = "train"
+    """A shipped world's name (train, test1, test2, test3) or a path to a world YAML."""
+    mode: str = "realtime"
+    """``realtime``: tick on a wall-clock timer; ``lockstep``: each command advances one control period."""
+    real_time_factor: float = 1.0
+    """Sim seconds per wall second in realtime mode; 0 runs as fast as possible."""
+    seed: int = 0
+    """Seed of the first episode; later resets continue the stream unless given a seed."""
+    watchdog_timeout: float = 0.5
+    """Realtime mode: stop the robot when no command came for this long, s of sim time."""
+    publish_clock: bool = True
+    """Publish sim time on /clock (launch files set use_sim_time)."""
+    publish_tf: bool = True
+    """Broadcast map -> odom -> base_link -> laser."""
+    map_frame: str = "map"
+    odom_frame: str = "odom"
+    base_frame: str = "base_link"
+    laser_frame: str = "laser"
+    sim: Dict[str, Any] = field(default_factory=dict)
+    """Simulator overrides, keys of :class:`drl_nav.sim.SimConfig` (e.g. ``laser: {noise_std: 0.05}``)."""
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
+        if self.real_time_factor < 0:
+            raise ValueError("real_time_factor must be >= 0")
+
+
+class WorldNode:
+    """Wires a :class:`Simulator` to topics and the reset service; no physics lives here."""
+
+    def __init__(self, config: WorldNodeConfig, world: World, sim_config: SimConfig) -> None:
+        from drl_nav.msg import Contact
+        from drl_nav.srv import ResetWorld
+
+        self.config = config
+        self.sim = Simulator(world, sim_config)
+        self._lock = threading.Lock()
+        self._last_command_time = 0.0
+        self._contact_cls = Contact
+        self.scan_pub = rospy.Publisher("scan", LaserScan, queue_size=10)
+        self.odom_pub = rospy.Publisher("odom", Odometry, queue_size=10)
+        self.contact_pub = rospy.Publisher("contact", Contact, queue_size=10)
+        self.map_pub = rospy.Publisher("map", OccupancyGridMsg, queue_size=1, latch=True)
+        self.goal_pub = rospy.Publisher("goal", PoseStamped, queue_size=1, latch=True)
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if config.publish_clock else None
+        self.tf = tf2_ros.TransformBroadcaster() if config.publish_tf else None
+        if config.publish_tf:
+            self._static_tf = tf2_ros.StaticTransformBroadcaster()
+            zero = Pose2D(0.0, 0.0, 0.0)
+            now = rospy.Time(0)
+            self._static_tf.sendTransform([
+                conv.transform_msg(config.map_frame, config.odom_frame, zero, now),
+                conv.transform_msg(config.base_frame, config.laser_frame, zero, now),
+            ])
+        self._reset(config.seed)
+        self.reset_srv = rospy.Service("reset_world", ResetWorld, self._on_reset)
+        self.cmd_sub = rospy.Subscriber("r1/cmd_vel", Twist, self._on_cmd_vel, queue_size=10, tcp_nodelay=True)
+
+    # ----------------------------------------------------------------- callbacks
+    def _on_cmd_vel(self, msg: Twist) -> None:
+        v, omega = msg.linear.x, msg.angular.z
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            rospy.logwarn_throttle(2.0, "world_node: ignoring non-finite cmd_vel (v=%s, w=%s); stopping" % (v, omega))
+            v, omega = 0.0, 0.0
+        with self._lock:
+            self._last_command_time = self.sim.time
+            if self.config.mode == "lockstep":
+                touched = self.sim.step_control(v, omega)
+                self._publish_state(touched)
+            else:
+                self.sim.set_command(v, omega)
+
+    def _on_reset(self, req):
+        from drl_nav.srv import ResetWorldResponse
+
+        try:
+            with self._lock:
+                episode = self._reset(req.seed if req.seed >= 0 else None)
+                stamp = rospy.Time.from_sec(self.sim.time)
+        except ResetError as exc:
+            return ResetWorldResponse(success=False, message=str(exc))
+        return ResetWorldResponse(
+            start=conv.pose2d_msg(episode.start), goal=conv.point_msg(episode.goal),
+            episode=self.sim.episode_count, stamp=stamp, success=True, message="",
+        )
+
+    # ----------------------------------------------------------------- publishing
+    def _reset(self, seed):
+        episode = self.sim.reset(seed)
+        stamp = rospy.Time.from_sec(self.sim.time)
+        self._last_command_time = self.sim.time
+        self._publish_clock(stamp)
+        self.map_pub.publish(conv.occupancy_msg(self.sim.occupancy_with_boxes(), stamp, self.config.map_frame))
+        self.goal_pub.publish(conv.goal_msg(episode.goal, stamp, self.config.map_frame))
+        self._publish_state(False, stamp)
+        rospy.loginfo("world_node: episode %d in '%s' (seed %s): start (%.2f, %.2f, %.2f), goal (%.2f, %.2f)" % (
+            self.sim.episode_count, self.sim.world.name, seed, episode.start.x, episode.start.y,
+            episode.start.yaw, episode.goal[0], episode.goal[1]))
+        return episode
+
+    def _publish_clock(self, stamp) -> None:
+        if self.clock_pub is not None:
+            self.clock_pub.publish(Clock(clock=stamp))
+
+    def _publish_state(self, touched: bool, stamp=None) -> None:
+        """Publish clock, scan, odom, contact and tf, all stamped with the current sim time."""
+        cfg = self.config
+        sim = self.sim
+        if stamp is None:
+            stamp = rospy.Time.from_sec(sim.time)
+            self._publish_clock(stamp)
+        if self.tf is not None:
+            self.tf.sendTransform(conv.transform_msg(cfg.odom_frame, cfg.base_frame, sim.pose, stamp))
+        self.odom_pub.publish(conv.odometry_msg(sim.pose, sim.twist, stamp, cfg.odom_frame, cfg.base_frame))
+        contact = self._contact_cls()
+        contact.header.stamp = stamp
+        contact.header.frame_id = cfg.base_frame
+        contact.in_contact = bool(touched)
+        self.contact_pub.publish(contact)
+        self.scan_pub.publish(conv.scan_to_msg(sim.scan(), stamp, cfg.laser_frame))
+
+    # ----------------------------------------------------------------- realtime loop
+    def spin(self) -> None:
+        if self.config.mode == "lockstep":
+            rospy.spin()
+            return
+        rate = self.config.real_time_factor
+        period = 0.0 if rate == 0 else self.sim.config.dt / rate
+        next_tick = time.monotonic()
+        while not rospy.is_shutdown():
+            with self._lock:
+                if self.sim.time - self._last_command_time > self.config.watchdog_timeout:
+                    self.sim.set_command(0.0, 0.0)  # command watchdog
+                self.sim.tick()
+                self._publish_state(self.sim.in_contact)
+            if period > 0:
+                next_tick += period
+                delay = next_tick - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                else:
+                    next_tick = time.monotonic()  # running late: do not try to catch up in a burst
+
+
+def load_world_and_sim_config(config: WorldNodeConfig):
+    """The world and the simulator config a :class:`WorldNodeConfig` names; errors name the file and key."""
+    world = World.load(config.world)
+    sim_config = build_config(SimConfig, config.sim, source="%s ~sim" % rospy.get_name())
+    return world, sim_config
+
+
+def main() -> None:
+    """Run the world node.
+
+    Publishes (relative names, remap in launch):
+      scan (sensor_msgs/LaserScan, frame ``~laser_frame``), odom (nav_msgs/Odometry; twist = the robot's
+      actual v, m/s, and omega, rad/s), contact (drl_nav/Contact), map (nav_msgs/OccupancyGrid, latched,
+      with the episode's boxes), goal (geometry_msgs/PoseStamped, latched), /clock (sim time),
+      tf map -> odom -> base_link -> laser.
+    Subscribes:
+      r1/cmd_vel (geometry_msgs/Twist): linear.x m/s clipped to [0, 1], angular.z rad/s clipped to [-1, 1].
+    Services:
+      reset_world (drl_nav/ResetWorld): new episode, optional seed; returns start, goal, episode, stamp.
+    Params (see WorldNodeConfig): ~world (str, "train"), ~mode (realtime|lockstep, "realtime"),
+      ~real_time_factor (float, 1.0; 0 = as fast as possible), ~seed (int, 0), ~watchdog_timeout (s, 0.5),
+      ~publish_clock (bool, true), ~publish_tf (bool, true), ~map_frame/~odom_frame/~base_frame/~laser_frame,
+      ~sim (dict of SimConfig overrides, e.g. {laser: {noise_std: 0.05, beams: 360}}).
+    """
+    rospy.init_node("world_node")
+    try:
+        config = read_config(WorldNodeConfig)
+        world, sim_config = load_world_and_sim_config(config)
+        node = WorldNode(config, world, sim_config)
+    except (WorldFileError, ConfigError, ResetError, ValueError) as exc:
+        rospy.logfatal("world_node: %s" % exc)
+        sys.exit(1)
+    node.spin()

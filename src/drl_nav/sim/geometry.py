@@ -1,0 +1,74 @@
+"""Small exact geometry on occupancy grids: footprint overlap, clearance, box rasterising."""
+from __future__ import annotations
+
+from typing import Sequence
+
+import cv2
+import numpy as np
+
+from .types import Box
+
+
+def disc_clearance(blocked: np.ndarray, resolution: float, origin_xy, x: float, y: float, reach: float) -> float:
+    """Distance in m from (x, y) to the nearest blocked square within ``reach`` m (``inf`` if none).
+
+    Cells outside the grid count as blocked.  Exact: it measures to each square's
+    nearest point, not to cell centres.
+    """
+    res = resolution
+    gx = (x - origin_xy[0]) / res
+    gy = (y - origin_xy[1]) / res
+    r = reach / res
+    c_lo, c_hi = int(np.floor(gx - r)), int(np.floor(gx + r))
+    r_lo, r_hi = int(np.floor(gy - r)), int(np.floor(gy + r))
+    height, width = blocked.shape
+    if c_lo < 0 or r_lo < 0 or c_hi >= width or r_hi >= height:
+        window = np.ones((r_hi - r_lo + 1, c_hi - c_lo + 1), dtype=bool)
+        rr0, cc0 = max(r_lo, 0), max(c_lo, 0)
+        rr1, cc1 = min(r_hi, height - 1), min(c_hi, width - 1)
+        if rr0 <= rr1 and cc0 <= cc1:
+            window[rr0 - r_lo: rr1 - r_lo + 1, cc0 - c_lo: cc1 - c_lo + 1] = blocked[rr0: rr1 + 1, cc0: cc1 + 1]
+    else:
+        window = blocked[r_lo: r_hi + 1, c_lo: c_hi + 1]
+    rows, cols = np.nonzero(window)
+    if rows.size == 0:
+        return float("inf")
+    cols = cols + c_lo
+    rows = rows + r_lo
+    # Nearest point of each square [c, c+1] x [r, r+1] to (gx, gy).
+    ddx = np.maximum(np.maximum(cols - gx, gx - (cols + 1)), 0.0)
+    ddy = np.maximum(np.maximum(rows - gy, gy - (rows + 1)), 0.0)
+    return float(np.sqrt(ddx * ddx + ddy * ddy).min() * res)
+
+
+def rasterise_boxes(blocked: np.ndarray, resolution: float, origin_xy, boxes: Sequence[Box]) -> np.ndarray:
+    """Copy of ``blocked`` with every cell that a box overlaps (by more than a sliver) marked blocked."""
+    out = blocked.copy()
+    height, width = out.shape
+    eps = 1e-9
+    for box in boxes:
+        xmin, ymin, xmax, ymax = box.bounds()
+        c0 = max(int(np.floor((xmin - origin_xy[0]) / resolution + eps)), 0)
+        c1 = min(int(np.ceil((xmax - origin_xy[0]) / resolution - eps)), width)
+        r0 = max(int(np.floor((ymin - origin_xy[1]) / resolution + eps)), 0)
+        r1 = min(int(np.ceil((ymax - origin_xy[1]) / resolution - eps)), height)
+        out[r0:r1, c0:c1] = True
+    return out
+
+
+def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
+    """Blocked grid grown by a disc: cells whose centre is within ``radius_cells`` of a blocked square."""
+    free = (~blocked).astype(np.uint8)
+    # Centre-to-centre distance to the nearest blocked cell, minus half a cell to reach its border.
+    dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return (dist - 0.5) < radius_cells
+
+
+def same_component(free: np.ndarray, a_rc, b_rc) -> bool:
+    """True when cells ``a_rc`` and ``b_rc`` (row, col) are 8-connected through ``free`` cells."""
+    h, w = free.shape
+    for r, c in (a_rc, b_rc):
+        if not (0 <= r < h and 0 <= c < w) or not free[r, c]:
+            return False
+    _, labels = cv2.connectedComponents(free.astype(np.uint8), connectivity=8)
+    return bool(labels[a_rc] == labels[b_rc])
