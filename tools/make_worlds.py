@@ -95,22 +95,24 @@ class WorldSpec:
     height: float
     obstacles: List[Rect]
     scenario: Dict[str, Any] = field(default_factory=dict)
+    min_gap: float = 1.0
+    """Narrowest gap allowed between two obstacles that do not touch, m (a design rule, see :func:`narrow_gaps`)."""
 
 
 def train_world() -> WorldSpec:
     obstacles = outer_walls(10, 10) + [
-        # A wall across the middle with a 1.5 m doorway (x 3.5-5) and a 1.5 m passage at its
-        # right end, between it and the right-hand wall spur.
+        # A wall across the middle with a 1.5 m doorway (x 3.5-5) and open ground past its right end.
         hwall(5, 0, 3.5),
         hwall(5, 5, 7),
-        vwall(7, 3, 5.05),
-        vwall(8.5, 6.5, 10),
+        # A passage between two parallel walls, 1.4 m wide and 3 m long.
+        hwall(2, 5, 8),
+        hwall(3.5, 5, 8),
+        # A wall spur from the top wall.
+        vwall(8, 6, 10),
         # Single objects to go round.
         block(2, 2),
-        block(5, 7.5),
-        block(1, 7, 1, 2),
-        # A short free-standing wall in the open lower half.
-        hwall(2, 5, 7),
+        block(2, 7),
+        block(5, 7),
     ]
     scenario = {
         "spawn_region": [0.5, 0.5, 9.5, 9.5],
@@ -124,24 +126,21 @@ def train_world() -> WorldSpec:
         "train",
         "Training world, 10 x 10 m: open ground, single blocks, a doorway and a passage between walls; "
         "random start, goal and 5 boxes per episode.",
-        10, 10, obstacles, scenario,
+        10, 10, obstacles, scenario, min_gap=1.2,
     )
 
 
 def test1_world() -> WorldSpec:
     obstacles = outer_walls(10, 10) + [
-        # Two wall spurs from the bottom and top walls, offset, so crossing left-right means weaving.
-        vwall(3, 0, 4),
-        vwall(6.5, 6, 10),
-        # A corner (L) in the middle, open towards the lower right.
-        hwall(6, 3, 5.05),
-        vwall(5, 4, 6),
-        # Blocks to go round.
+        # Wall spurs from the left, right and top walls.
+        hwall(4, 0, 3),
+        hwall(6, 7, 10),
+        vwall(5, 7, 10),
+        vwall(2, 0, 2),
+        # A 2 x 2 m block in the middle and two single ones.
+        block(4, 3, 2, 2),
         block(7, 2),
-        block(1, 6.5),
-        block(8, 7, 1, 1),
-        block(3, 8, 2, 1),
-        hwall(3, 5.5, 8),
+        block(2, 7),
     ]
     scenario = {
         "spawn_region": [0.5, 0.5, 9.5, 9.5],
@@ -168,19 +167,20 @@ def test2_world() -> WorldSpec:
         (3, 3), (7, 2), (11, 3), (15, 2),
         (2, 7), (5, 5), (9, 6), (13, 5), (17, 6),
         (4, 10), (7, 9), (11, 10), (15, 9),
-        (2, 13), (6, 13), (9, 12), (13, 13), (17, 12),
+        (2, 12), (6, 13), (9, 12), (13, 13), (17, 12),
         (4, 16), (8, 16), (11, 15), (15, 16),
-        (13, 18), (6, 18),
+        (13, 17), (6, 17),
     ]
     obstacles = outer_walls(20, 20) + [block(x, y) for x, y in blocks] + [
-        # Short walls on the grid: a funnel in the middle and a few screens.
-        hwall(8, 12, 15),
-        vwall(12, 12, 14),
+        # Short walls on the grid.
+        hwall(8, 12, 14),
         vwall(16, 14, 17),
-        hwall(15, 1, 4),
-        vwall(8, 3.5, 6),
-        hwall(11, 15, 18),
-        hwall(17, 9, 11),
+        hwall(15, 0, 3),
+        hwall(4, 9, 11),
+        hwall(18, 10, 12),
+        hwall(14, 5, 8),
+        vwall(18, 14, 16),
+        hwall(7, 0, 4),
     ]
     scenario = {
         "start": list(LONG_START),
@@ -205,8 +205,8 @@ def test3_world() -> WorldSpec:
         hwall(14, 0, 2.0),  # left of the left channel
         hwall(14, 3.0, 6.05),
         vwall(6, 10, 14),
-        hwall(10, 5.95, 7),  # left of the middle door (x 7-8)
-        hwall(10, 8, 10.05),
+        hwall(10, 5.95, 8),  # left of the middle door (x 8-9)
+        hwall(10, 9, 10.05),
         vwall(10, 6, 10),
         hwall(6, 9.95, 14.05),
         vwall(14, 3.0, 6),  # above the right channel
@@ -217,18 +217,18 @@ def test3_world() -> WorldSpec:
         # Right route: a 1 m wide channel (y 2-3) from x=14 to x=17.
         rect(14, 1.9, 17, 2.0),
         rect(14, 3.0, 17, 3.1),
-        # Middle route: the 1 m door at x 7-8, then a 1 m channel up to y=12.
-        rect(6.9, 10, 7.0, 12),
-        rect(8.0, 10, 8.1, 12),
+        # Middle route: the 1 m door at x 8-9, then a 1 m channel up to y=12.
+        rect(7.9, 10, 8.0, 12),
+        rect(9.0, 10, 9.1, 12),
         # Pocket 1 on the start side: a U open at the bottom (y=5, x 4-7) that the straight
         # line to the goal enters; its right side stops the robot at (7, 7).
         vwall(4, 5, 8),
         hwall(8, 3.95, 7.05),
         vwall(7, 5, 8),
-        # A dead-end channel through the barrier's lower arm: 1 m wide (y 7-8), closed at x=13.
-        rect(10, 6.9, 13.05, 7.0),
-        rect(10, 8.0, 13.05, 8.1),
-        vwall(13, 6.9, 8.1),
+        # A dead-end channel through the barrier's lower arm: 1 m wide (y 7.5-8.5), closed at x=13.
+        rect(10, 7.4, 13.05, 7.5),
+        rect(10, 8.5, 13.05, 8.6),
+        vwall(13, 7.4, 8.6),
         # Pocket 2 on the goal side: a U open at the bottom (y=13, x 12-15) on the straight line.
         vwall(12, 13, 16),
         hwall(16, 11.95, 15.05),
@@ -237,8 +237,9 @@ def test3_world() -> WorldSpec:
         block(17, 9),
         block(9, 16),
         block(2, 9),
-        # A pocket on the left route: a short U open downwards at the channel's exit.
-        hwall(18.5, 4, 6),
+        # A pocket on the left route, open downwards, past the channel's exit.
+        vwall(5, 17, 20),
+        vwall(7, 17, 20),
     ]
     scenario = {
         "start": list(LONG_START),
@@ -257,6 +258,51 @@ def test3_world() -> WorldSpec:
 
 
 WORLDS = (train_world, test1_world, test2_world, test3_world)
+
+
+# ---------------------------------------------------------------------- design rule
+def rect_distance(a: Rect, b: Rect) -> float:
+    """Euclidean distance between two axis-aligned rectangles, m (0 when they touch or overlap)."""
+    dx = max(a[0] - b[2], b[0] - a[2], 0.0)
+    dy = max(a[1] - b[3], b[1] - a[3], 0.0)
+    return float(np.hypot(dx, dy))
+
+
+def _gap_box(a: Rect, b: Rect) -> Rect:
+    """The rectangle spanning the gap between two rectangles (thin where they overlap or touch)."""
+    def span(a0, a1, b0, b1):
+        if a1 <= b0:
+            return a1, b0
+        if b1 <= a0:
+            return b1, a0
+        return max(a0, b0), min(a1, b1)
+
+    (x0, x1), (y0, y1) = span(a[0], a[2], b[0], b[2]), span(a[1], a[3], b[1], b[3])
+    return (x0, y0, x1, y1)
+
+
+def narrow_gaps(spec: WorldSpec) -> List[Tuple[Rect, Rect, float]]:
+    """Pairs of obstacles closer than ``spec.min_gap`` without touching: slits a robot could wedge in.
+
+    A gap that a third obstacle closes (two walls meeting a common wall at a corner) is no slit.
+    """
+    eps = 1e-6
+    found = []
+    for i, a in enumerate(spec.obstacles):
+        for j in range(i + 1, len(spec.obstacles)):
+            b = spec.obstacles[j]
+            gap = rect_distance(a, b)
+            if not 1e-9 < gap < spec.min_gap - 1e-9:
+                continue
+            x0, y0, x1, y1 = _gap_box(a, b)
+            closed = any(
+                c[0] < x1 + eps and c[2] > x0 - eps and c[1] < y1 + eps and c[3] > y0 - eps
+                and rect_distance(c, a) == 0.0 and rect_distance(c, b) == 0.0
+                for k, c in enumerate(spec.obstacles) if k not in (i, j)
+            )
+            if not closed:
+                found.append((a, b, gap))
+    return found
 
 
 # ---------------------------------------------------------------------- output
@@ -343,7 +389,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     stale = []
     for make in WORLDS:
-        for name, content in world_files(make()).items():
+        spec = make()
+        gaps = narrow_gaps(spec)
+        if gaps:
+            for a, b, gap in gaps:
+                print("%s: gap of %.2f m between %r and %r (< %.2f m)" % (spec.name, gap, a, b, spec.min_gap),
+                      file=sys.stderr)
+            return 2
+        for name, content in world_files(spec).items():
             path = os.path.join(args.out_dir, name)
             current = None
             if os.path.isfile(path):

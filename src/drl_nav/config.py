@@ -56,7 +56,7 @@ def build_config(cls: Type[T], values: Mapping[str, Any] = None, source: str = "
     try:
         return cls(**kwargs)
     except (TypeError, ValueError) as exc:
-        raise ConfigError("%s: %s" % (source, exc))
+        raise ConfigError("%s: %s" % (source, exc)) from exc
 
 
 def _has_factory(field: dataclasses.Field) -> bool:

@@ -61,7 +61,7 @@ def test_out_of_range_is_inf_and_inside_an_obstacle_is_zero():
 def test_random_grids_agree_with_exact_grid_traversal():
     rng = np.random.default_rng(7)
     angles = np.linspace(-math.pi / 2, math.pi / 2, 61)
-    for trial in range(20):
+    for _ in range(20):
         grid = rng.random((60, 60)) < 0.04
         grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = True
         caster = RayCaster(grid, RES, beam_angles=angles, max_range=4.0)

@@ -11,7 +11,6 @@ import pytest
 
 from drl_nav.config import replace_config
 from drl_nav.sim import LaserConfig, ResetError, RobotConfig, SimConfig, Simulator, World, WorldFileError
-from drl_nav.sim.types import Pose2D
 
 WORLD = """image: room.pgm
 resolution: 0.05
@@ -151,7 +150,8 @@ def test_unknown_world_key_suggests_the_nearest(tmp_path):
 
 
 def test_map_with_boxes_marks_box_cells(tmp_path):
-    world = make_world(tmp_path, "  start: [1.0, 1.0, 0.0]\n  goal: [1.0, 4.0]\n  boxes: {count: 2, region: [1.5, 1.5, 2.5, 3.5]}")
+    scenario = "  start: [1.0, 1.0, 0.0]\n  goal: [1.0, 4.0]\n  boxes: {count: 2, region: [1.5, 1.5, 2.5, 3.5]}"
+    world = make_world(tmp_path, scenario)
     sim = Simulator(world)
     episode = sim.reset(1)
     grid = sim.occupancy_with_boxes()

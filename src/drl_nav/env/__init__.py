@@ -15,17 +15,24 @@ from .reward import goal_reached, laser_collision, point_to_segment_distance, st
 from .sectors import ScanGeometryError, bin_scan_into_sectors, clean_ranges, laser_fov, sector_bounds
 from .state import goal_distance_and_angle, normalise_state, state_size
 from .tracker import (
-    OUTCOME_COLLISION, OUTCOME_GOAL, OUTCOME_RUNNING, OUTCOME_TIMEOUT, OUTCOMES, EpisodeFinishedError,
-    EpisodeTracker, StepResult,
+    OUTCOME_COLLISION,
+    OUTCOME_GOAL,
+    OUTCOME_RUNNING,
+    OUTCOME_TIMEOUT,
+    OUTCOMES,
+    EpisodeFinishedError,
+    EpisodeTracker,
+    StepResult,
 )
 
 STATE_SIZE = state_size(EnvConfig())
 """Length of the default state vector (the paper's 24)."""
 
 __all__ = [
-    "ACTION_SIZE", "EnvConfig", "EpisodeFinishedError", "EpisodeTracker", "NavEnv", "OUTCOMES", "OUTCOME_COLLISION",
-    "OUTCOME_GOAL", "OUTCOME_RUNNING", "OUTCOME_TIMEOUT", "RewardConfig", "STATE_SIZE", "ScanGeometryError",
-    "StepResult", "VelocityCommand", "action_to_velocity", "apply_overrides", "bin_scan_into_sectors",
-    "clean_ranges", "goal_distance_and_angle", "goal_reached", "laser_collision", "laser_fov", "normalise_state",
-    "override_keys", "point_to_segment_distance", "sector_bounds", "state_size", "step_reward",
+    "ACTION_SIZE", "EnvConfig", "EpisodeFinishedError", "EpisodeTracker", "NavEnv", "OUTCOMES",
+    "OUTCOME_COLLISION", "OUTCOME_GOAL", "OUTCOME_RUNNING", "OUTCOME_TIMEOUT", "RewardConfig", "STATE_SIZE",
+    "ScanGeometryError", "StepResult", "VelocityCommand", "action_to_velocity", "apply_overrides",
+    "bin_scan_into_sectors", "clean_ranges", "goal_distance_and_angle", "goal_reached", "laser_collision",
+    "laser_fov", "normalise_state", "override_keys", "point_to_segment_distance", "sector_bounds",
+    "state_size", "step_reward",
 ]

@@ -32,4 +32,5 @@ def action_to_velocity(action: Any, config: EnvConfig) -> VelocityCommand:
     if not np.all(np.isfinite(a)):
         return VelocityCommand(0.0, 0.0, False)
     linear, angular = np.clip(a, -1.0, 1.0)
-    return VelocityCommand(float((linear + 1.0) / 2.0 * config.v_max), float(angular * config.omega_max), True)
+    v = (linear + 1.0) / 2.0 * config.v_max
+    return VelocityCommand(float(v), float(angular * config.omega_max), True)

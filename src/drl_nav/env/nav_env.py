@@ -44,14 +44,15 @@ class NavEnv:
                 "pass v_max=/omega_max= to NavEnv.from_world to set both"
                 % (self.config.v_max, self.config.omega_max, robot.v_max, robot.omega_max)
             )
-        self.max_steps = self.config.max_steps if self.config.max_steps is not None else world.scenario.max_steps
+        limit = self.config.max_steps
+        self.max_steps = limit if limit is not None else world.scenario.max_steps
         self.simulator = Simulator(world, self.sim_config, np.random.default_rng(seed))
         self.tracker = EpisodeTracker(self.config, self.max_steps)
         self.observation_size = state_size(self.config)
 
     @classmethod
     def from_world(cls, world: Union[str, World], seed: Optional[int] = 0, config: EnvConfig = None,
-                   sim_config: SimConfig = None, **overrides: Any) -> "NavEnv":
+                   sim_config: SimConfig = None, **overrides: Any) -> NavEnv:
         """An env on a shipped world's name or a world YAML path (or a loaded :class:`World`).
 
         ``overrides`` set fields of the env or simulator configs by name, e.g. ``max_steps=50``,
@@ -75,7 +76,9 @@ class NavEnv:
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         """Apply ``action`` (2 values in [-1, 1], clipped) for one control period (0.1 s)."""
         if self.tracker.done:
-            raise EpisodeFinishedError("episode is not running (outcome %s); call reset() first" % self.tracker.outcome)
+            raise EpisodeFinishedError(
+                "episode is not running (outcome %s); call reset() first" % self.tracker.outcome
+            )
         command = action_to_velocity(action, self.config)
         sim = self.simulator
         touched = sim.step_control(command.v, command.omega)

@@ -10,7 +10,8 @@ from .config import EnvConfig
 
 
 def _leaf_fields(config: Any) -> List[str]:
-    return [f.name for f in dataclasses.fields(config) if not dataclasses.is_dataclass(getattr(config, f.name))]
+    fields = dataclasses.fields(config)
+    return [f.name for f in fields if not dataclasses.is_dataclass(getattr(config, f.name))]
 
 
 def override_keys(env_config: EnvConfig, sim_config: SimConfig) -> List[str]:

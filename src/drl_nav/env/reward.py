@@ -35,7 +35,9 @@ def point_to_segment_distance(point: Sequence[float], start: Sequence[float], en
     return math.hypot(px - (ax + t * dx), py - (ay + t * dy))
 
 
-def goal_reached(previous_xy: Sequence[float], xy: Sequence[float], goal: Sequence[float], tolerance: float) -> bool:
+def goal_reached(
+    previous_xy: Sequence[float], xy: Sequence[float], goal: Sequence[float], tolerance: float
+) -> bool:
     """Did the step from ``previous_xy`` to ``xy`` pass within ``tolerance`` (m) of ``goal``?"""
     return point_to_segment_distance(goal, previous_xy, xy) <= tolerance
 

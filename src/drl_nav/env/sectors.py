@@ -58,8 +58,9 @@ def bin_scan_into_sectors(scan: Any, n_sectors: int = 20, sector_fov: Optional[f
     Raises :class:`ScanGeometryError` if the scan does not cover that FOV.
     """
     ranges = np.asarray(scan.ranges)
-    layout = sector_layout(float(scan.angle_min), float(scan.angle_increment), int(ranges.size), int(n_sectors),
-                           None if sector_fov is None else float(sector_fov))
+    fov = None if sector_fov is None else float(sector_fov)
+    geometry = (float(scan.angle_min), float(scan.angle_increment), int(ranges.size), int(n_sectors), fov)
+    layout = sector_layout(*geometry)
     cleaned = clean_ranges(ranges, float(getattr(scan, "range_min", 0.0)), float(scan.range_max))
     return cleaned[layout].min(axis=1)
 
@@ -80,7 +81,8 @@ def sector_layout(
 
     Checked and cached per scan geometry; raises :class:`ScanGeometryError`.
     """
-    if n_beams < 2 or not math.isfinite(angle_increment) or angle_increment == 0.0 or not math.isfinite(angle_min):
+    finite = math.isfinite(angle_increment) and math.isfinite(angle_min)
+    if n_beams < 2 or not finite or angle_increment == 0.0:
         raise ScanGeometryError(
             "scan needs >= 2 beams and a finite, non-zero angle_increment (got %d beams, angle_min %r, "
             "angle_increment %r)" % (n_beams, angle_min, angle_increment)

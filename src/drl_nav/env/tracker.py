@@ -67,9 +67,11 @@ class EpisodeTracker:
         self.config = config or EnvConfig()
         limit = max_steps if max_steps is not None else self.config.max_steps
         if limit is None or limit < 1:
-            raise ValueError("EpisodeTracker needs max_steps >= 1 (argument or EnvConfig.max_steps), got %r" % limit)
+            raise ValueError("EpisodeTracker needs max_steps >= 1 (argument or EnvConfig.max_steps), got %r"
+                             % limit)
         self.max_steps = int(limit)
-        self._sector_fov = None if self.config.sector_fov_deg is None else math.radians(self.config.sector_fov_deg)
+        fov_deg = self.config.sector_fov_deg
+        self._sector_fov = None if fov_deg is None else math.radians(fov_deg)
         self.goal: Optional[Tuple[float, float]] = None
         self.state: Optional[np.ndarray] = None
         self.outcome = OUTCOME_RUNNING
@@ -134,7 +136,8 @@ class EpisodeTracker:
     def _observe(self, scan: Any, pose: Any, twist: Any) -> Tuple[np.ndarray, float, float, float]:
         sectors = bin_scan_into_sectors(scan, self.config.n_sectors, self._sector_fov)
         distance, angle = goal_distance_and_angle(pose, self.goal)
-        return normalise_state(sectors, distance, angle, twist, self.config), distance, angle, float(sectors.min())
+        state = normalise_state(sectors, distance, angle, twist, self.config)
+        return state, distance, angle, float(sectors.min())
 
 
 def _checked_xy(pose: Any, twist: Any) -> Tuple[float, float]:

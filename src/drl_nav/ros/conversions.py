@@ -5,8 +5,10 @@ import math
 
 import numpy as np
 import rospy
-from geometry_msgs.msg import Point, Pose2D as Pose2DMsg, PoseStamped, Quaternion, TransformStamped
-from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Odometry
+from geometry_msgs.msg import Point, PoseStamped, Quaternion, TransformStamped
+from geometry_msgs.msg import Pose2D as Pose2DMsg
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
 from ..sim.occupancy import OccupancyGrid

@@ -11,7 +11,8 @@ from typing import Any, Dict
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Odometry
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 

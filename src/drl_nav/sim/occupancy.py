@@ -79,7 +79,7 @@ class OccupancyGrid:
             self.origin[1] + (row + 0.5) * self.resolution,
         )
 
-    def copy(self) -> "OccupancyGrid":
+    def copy(self) -> OccupancyGrid:
         return OccupancyGrid(self.values.copy(), self.resolution, self.origin)
 
 
@@ -107,7 +107,7 @@ def read_yaml(path: str) -> Dict[str, Any]:
         with open(path) as handle:
             data = yaml.safe_load(handle)
     except yaml.YAMLError as exc:
-        raise WorldFileError("%s: not valid YAML: %s" % (path, exc))
+        raise WorldFileError("%s: not valid YAML: %s" % (path, exc)) from exc
     if not isinstance(data, dict):
         raise WorldFileError("%s: expected a mapping at the top level" % path)
     return data
@@ -137,7 +137,7 @@ def load_map(path: str, data: Dict[str, Any] = None) -> OccupancyGrid:
         occupied = float(data.get("occupied_thresh", 0.65))
         free = float(data.get("free_thresh", 0.196))
     except (TypeError, ValueError) as exc:
-        raise WorldFileError("%s: malformed map key: %s" % (path, exc))
+        raise WorldFileError("%s: malformed map key: %s" % (path, exc)) from exc
     if len(origin) != 3:
         raise WorldFileError("%s: key 'origin' must be [x, y, yaw]" % path)
     if resolution <= 0:

@@ -119,7 +119,7 @@ class Simulator:
             if boxes is None:
                 continue
             blocked = rasterise_boxes(self._static_blocked, res, self._origin_xy, boxes)
-            if not self._is_clear(blocked, start.x, start.y, need) or not self._is_clear(blocked, goal[0], goal[1], need):
+            if not (self._is_clear(blocked, start.x, start.y, need) and self._is_clear(blocked, goal[0], goal[1], need)):
                 continue
             if self._reachable(blocked, start, goal):
                 return Episode(start=start, goal=goal, boxes=tuple(boxes), seed=seed)
@@ -142,7 +142,8 @@ class Simulator:
                 sy = float(self.rng.uniform(*spec.size_range))
                 cx, cy = self._uniform(region)
                 box = Box(cx, cy, sx, sy)
-                if _point_box_distance(start.x, start.y, box) >= keep_out and _point_box_distance(goal[0], goal[1], box) >= keep_out:
+                clear_of_start = _point_box_distance(start.x, start.y, box) >= keep_out
+                if clear_of_start and _point_box_distance(goal[0], goal[1], box) >= keep_out:
                     boxes.append(box)
                     break
             else:

@@ -43,7 +43,8 @@ def resolve_world_path(name_or_path: str) -> str:
     if not os.path.isfile(path):
         names = available_worlds()
         raise WorldFileError(
-            "unknown world '%s'%s; shipped worlds: %s" % (name_or_path, suggest_key(name_or_path, names), ", ".join(names))
+            "unknown world '%s'%s; shipped worlds: %s"
+            % (name_or_path, suggest_key(name_or_path, names), ", ".join(names))
         )
     return path
 
@@ -59,20 +60,21 @@ class World:
     map_yaml: Dict[str, Any]
 
     @classmethod
-    def load(cls, name_or_path: str) -> "World":
+    def load(cls, name_or_path: str) -> World:
         """Load a shipped world by name or any world YAML by path."""
         path = resolve_world_path(name_or_path)
         data = read_yaml(path)
         for key in data:
             if key not in WORLD_KEYS:
                 raise WorldFileError(
-                    "%s: unknown key '%s'%s; valid keys: %s" % (path, key, suggest_key(key, list(WORLD_KEYS)), ", ".join(WORLD_KEYS))
+                    "%s: unknown key '%s'%s; valid keys: %s"
+                    % (path, key, suggest_key(key, list(WORLD_KEYS)), ", ".join(WORLD_KEYS))
                 )
         grid = load_map(path, data)
         try:
             scenario = build_config(Scenario, data.get("scenario") or {}, source="%s: scenario" % path)
         except ConfigError as exc:
-            raise WorldFileError(str(exc))
+            raise WorldFileError(str(exc)) from exc
         name = str(data.get("name") or os.path.splitext(os.path.basename(path))[0])
         map_yaml = {key: data[key] for key in MAP_KEYS if key in data}
         return cls(name=name, path=path, grid=grid, scenario=scenario, map_yaml=map_yaml)
