@@ -43,6 +43,15 @@ def cmd_bench_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_demo(args: argparse.Namespace) -> int:
+    from .ros.world_demo import print_figures, run_world_demo
+
+    figures = run_world_demo(args.out, world=args.world, seconds=args.seconds)
+    print_figures(figures)
+    print("Demo output: %s" % args.out)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m drl_nav",
@@ -68,6 +77,11 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--seconds", type=float, default=3.0, help="measuring time, s")
     sim.add_argument("--json", action="store_true", help="print JSON")
     sim.set_defaults(func=cmd_bench_sim)
+    demo = sub.add_parser("demo", help="the most complete thing drl_nav does so far, over real ROS")
+    demo.add_argument("--out", default="demo_output", help="output directory (default: demo_output)")
+    demo.add_argument("--world", default="train", help="world to run (default: train)")
+    demo.add_argument("--seconds", type=float, default=4.0, help="wall seconds to drive (default: 4)")
+    demo.set_defaults(func=cmd_demo)
     return parser
 
 

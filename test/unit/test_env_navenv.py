@@ -168,34 +168,30 @@ def test_reset_seed_reseeds_and_reset_continues_the_stream(worlds):
     assert again.reset()[1]["start"] == episodes[1]
 
 
-def test_the_tracker_fed_ros_shaped_copies_of_the_inputs_gives_the_same_transitions(worlds):
-    """The gazebo_env path: scan ranges as Python floats, pose and twist as float64 message fields."""
+def test_the_tracker_fed_ros_shaped_copies_of_the_inputs_gives_the_same_transitions(worlds, monkeypatch):
+    """The gazebo_env path: scan ranges as a tuple of Python floats, pose and twist as plain float64 fields."""
     env = NavEnv.from_world(worlds["random"], seed=2, noise_std=0.02, dropout=0.05)
-    sim = env.simulator
-    obs, info = env.reset()
-    tracker = EpisodeTracker(env.config, env.max_steps)
-
-    def as_message(scan: Scan):
-        copy = Scan(scan.angle_min, scan.angle_max, scan.angle_increment, scan.range_min, scan.range_max,
-                    tuple(float(r) for r in scan.ranges))
-        return copy
-
     scans = []
-    original_scan = sim.scan
+    cast = env.simulator.scan
+    monkeypatch.setattr(env.simulator, "scan", lambda: scans.append(cast()) or scans[-1])
 
-    def recording_scan():
-        scans.append(original_scan())
-        return scans[-1]
+    def as_message(scan: Scan) -> Scan:
+        return Scan(scan.angle_min, scan.angle_max, scan.angle_increment, scan.range_min, scan.range_max,
+                    tuple(float(r) for r in scan.ranges))
 
-    sim.scan = recording_scan
+    def as_fields(pose: Pose2D, twist: Twist2D):
+        return Pose2D(float(pose.x), float(pose.y), float(pose.yaw)), Twist2D(float(twist.v), float(twist.omega))
+
+    tracker = EpisodeTracker(env.config, env.max_steps)
     obs, info = env.reset(seed=9)
-    np.testing.assert_array_equal(tracker.reset(as_message(scans[-1]), Pose2D(*map(float, (
-        sim.pose.x, sim.pose.y, sim.pose.yaw))), Twist2D(0.0, 0.0), info["goal"]), obs)
+    pose, twist = as_fields(info["pose"], info["twist"])
+    np.testing.assert_array_equal(tracker.reset(as_message(scans[-1]), pose, twist, info["goal"]), obs)
     actions = np.random.default_rng(4)
     done = False
     while not done:
         obs, reward, terminated, truncated, info = env.step(actions.uniform(-1.0, 1.0, 2))
-        result = tracker.step(as_message(scans[-1]), info["pose"], info["twist"], info["collided"])
+        pose, twist = as_fields(info["pose"], info["twist"])
+        result = tracker.step(as_message(scans[-1]), pose, twist, info["collided"])
         np.testing.assert_array_equal(result.state, obs)
         assert (result.reward, result.terminated, result.truncated) == (reward, terminated, truncated)
         done = terminated or truncated

@@ -74,7 +74,7 @@ class NavEnv:
         return state, info
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
-        """Apply ``action`` (2 values in [-1, 1], clipped) for one control period (0.1 s)."""
+        """Apply ``action`` (2 values in [-1, 1], clipped) for one control period (``SimConfig.control_period``)."""
         if self.tracker.done:
             raise EpisodeFinishedError(
                 "episode is not running (outcome %s); call reset() first" % self.tracker.outcome

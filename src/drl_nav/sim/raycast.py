@@ -84,8 +84,10 @@ class RayCaster:
         self._steps = np.arange(coarse.size + 4, dtype=np.float64)  # segment offsets, up to the whole range
         self._coarse_table = self._sample_table(coarse)
         self._coarse_xy = np.empty_like(self._coarse_table)
-        self._coarse_hits = np.empty((n, coarse.size), dtype=np.uint8)
-        self._coarse_inside = np.empty_like(self._coarse_hits)
+        # Rows 0..n-1: "near a blocked cell" samples; rows n..2n-1: "inside a blocked cell" samples.
+        self._coarse_planes = np.empty((2 * n, coarse.size), dtype=np.uint8)
+        self._plane_rows = np.arange(2 * n)
+        self._all_beams = np.arange(n)
 
     def _sample_table(self, steps: np.ndarray) -> np.ndarray:
         table = np.empty((self.beam_angles.size, steps.size, 2), dtype=np.float32)
@@ -113,42 +115,44 @@ class RayCaster:
         # A huge finite stand-in for 1/0 keeps 0 * (1/0) from becoming NaN.
         inv_dx = 1.0 / np.where(dx == 0.0, 1e-300, dx)
         inv_dy = 1.0 / np.where(dy == 0.0, 1e-300, dy)
-        rotation = np.array([[c, -s, 0.0], [s, c, 0.0]], dtype=np.float32)
         out = np.full(n, np.inf)
-        near, inside = self._coarse_bracket(ox, oy, rotation)
+        near, inside = self._coarse_bracket(ox, oy, c, s)
         beams = np.flatnonzero(near >= 0)
+        if beams.size == n:  # the usual case indoors: every beam comes near something
+            beams = self._all_beams
+        else:
+            near, inside = near[beams], inside[beams]
+            dx, dy, inv_dx, inv_dy = dx[beams], dy[beams], inv_dx[beams], inv_dy[beams]
         if beams.size:
-            t0 = np.maximum(near[beams] - 1.0, 0.0)
+            t0 = np.maximum(near - 1.0, 0.0)
             # Last segment end: past the first blocked sample, or the end of the range.
-            t1 = np.where(inside[beams] >= 0, inside[beams] + 1.0, self._t_max + 1.0)
+            t1 = np.where(inside >= 0, inside + 1.0, self._t_max + 1.0)
             segments = np.ceil(t1 - t0).astype(np.intp)
             longest = int(segments.max())
             if longest <= _ONE_BATCH:
-                self._test_segments(ox, oy, dx[beams], dy[beams], inv_dx[beams], inv_dy[beams], beams, t0, out, longest)
+                self._test_segments(ox, oy, dx, dy, inv_dx, inv_dy, beams, t0, out, longest)
             else:
                 short = segments <= _ONE_BATCH
-                for group, count in ((short, _ONE_BATCH), (~short, longest)):
-                    b = beams[group]
-                    self._test_segments(ox, oy, dx[b], dy[b], inv_dx[b], inv_dy[b], b, t0[group], out, count)
+                for g, count in ((short, _ONE_BATCH), (~short, longest)):
+                    self._test_segments(ox, oy, dx[g], dy[g], inv_dx[g], inv_dy[g], beams[g], t0[g], out, count)
         out *= self.resolution
         out[~(out <= self.max_range)] = np.inf
         return out
 
-    def _coarse_bracket(self, ox: float, oy: float, rotation: np.ndarray):
+    def _coarse_bracket(self, ox: float, oy: float, c: float, s: float):
         """Per beam: index of the first sample near a blocked cell and of the first inside one (-1: none)."""
-        affine = rotation.copy()
         # remap's nearest-neighbour lookup rounds, so pixel k covers [k - 1/2, k + 1/2).
-        affine[0, 2] = ox - 0.5
-        affine[1, 2] = oy - 0.5
+        affine = np.array([[c, -s, ox - 0.5], [s, c, oy - 0.5]], dtype=np.float32)
         cv2.transform(self._coarse_table, affine, dst=self._coarse_xy)
+        n = self.beam_angles.size
+        near_plane = self._coarse_planes[:n]
         cv2.remap(
-            self._coarse_image, self._coarse_xy, None, cv2.INTER_NEAREST, dst=self._coarse_hits,
+            self._coarse_image, self._coarse_xy, None, cv2.INTER_NEAREST, dst=near_plane,
             borderMode=cv2.BORDER_CONSTANT, borderValue=_DILATED | _BLOCKED,
         )
-        near = _first_nonzero_per_row(self._coarse_hits)
-        np.right_shift(self._coarse_hits, 1, out=self._coarse_inside)
-        inside = _first_nonzero_per_row(self._coarse_inside)
-        return near, inside
+        np.right_shift(near_plane, 1, out=self._coarse_planes[n:])
+        first = _first_nonzero_per_row(self._coarse_planes, self._plane_rows)
+        return first[:n], first[n:]
 
     def _test_segments(self, ox, oy, bdx, bdy, inv_dx, inv_dy, beams, t0, out, segments) -> None:
         """Test ``segments`` unit segments per beam from ``t0`` (cells); write exact hits into ``out``.
@@ -182,11 +186,13 @@ class RayCaster:
         out[beams[resolved]] = entry[index, k][resolved]
 
 
-def _first_nonzero_per_row(rows: np.ndarray) -> np.ndarray:
-    """Column of the first non-zero byte in each row of a uint8 array (width a multiple of 8), or -1."""
+def _first_nonzero_per_row(rows: np.ndarray, row_index: np.ndarray) -> np.ndarray:
+    """Column of the first non-zero byte in each row of a uint8 array (width a multiple of 8), or -1.
+
+    ``row_index`` is ``arange(rows.shape[0])``, passed in so it is not rebuilt every scan.
+    """
     words = rows.view(np.uint64)
     word = (words != 0).argmax(axis=1)
-    index = np.arange(words.shape[0])
-    found = words[index, word] != 0
-    in_word = (rows.reshape(words.shape[0], -1, 8)[index, word] != 0).argmax(axis=1)
+    found = words[row_index, word] != 0
+    in_word = (rows.reshape(words.shape[0], -1, 8)[row_index, word] != 0).argmax(axis=1)
     return np.where(found, word * 8 + in_word, -1)

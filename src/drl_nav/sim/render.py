@@ -222,10 +222,19 @@ def _draw_scan(canvas: _Canvas, sim: Simulator, scan: Scan) -> None:
 def _draw_robot(canvas: _Canvas, sim: Simulator) -> None:
     pose = sim.pose
     radius = sim.config.robot.radius
-    overlay = canvas.image.copy()
-    _Canvas(overlay, canvas.layout, canvas.origin_xy, canvas.height_m).circle(pose.x, pose.y, radius,
-                                                                              ROBOT_COLOUR, -1)
-    cv2.addWeighted(overlay, 0.35, canvas.image, 0.65, 0.0, dst=canvas.image)
+    # A translucent disc: blend a filled copy of the patch round the robot back into the image.
+    col, row = canvas.px(pose.x, pose.y)
+    reach = int(math.ceil(radius * canvas.layout.scale)) + 2
+    height, width = canvas.image.shape[:2]
+    r0, r1 = max(int(row) - reach, 0), min(int(row) + reach + 1, height)
+    c0, c1 = max(int(col) - reach, 0), min(int(col) + reach + 1, width)
+    if r0 < r1 and c0 < c1:
+        patch = canvas.image[r0:r1, c0:c1]
+        filled = patch.copy()
+        centre = (int(round((col - c0) * (1 << _SHIFT))), int(round((row - r0) * (1 << _SHIFT))))
+        cv2.circle(filled, centre, int(round(radius * canvas.layout.scale * (1 << _SHIFT))), ROBOT_COLOUR, -1,
+                   cv2.LINE_AA, _SHIFT)
+        cv2.addWeighted(filled, 0.35, patch, 0.65, 0.0, dst=patch)
     canvas.circle(pose.x, pose.y, radius, ROBOT_COLOUR, 1)
     tip = (pose.x + radius * math.cos(pose.yaw), pose.y + radius * math.sin(pose.yaw))
     canvas.line((pose.x, pose.y), tip, ROBOT_COLOUR, 2)

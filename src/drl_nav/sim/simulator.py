@@ -54,7 +54,9 @@ class Simulator:
         self._origin_xy = (grid.origin[0], grid.origin[1])
         laser = self.config.laser
         half = math.radians(laser.fov_deg) / 2.0
-        self.beam_angles = np.linspace(-half, half, laser.beams)
+        # A full ring must not put two beams at +-pi; a partial fan includes both ends.
+        full_ring = laser.fov_deg >= 360.0
+        self.beam_angles = np.linspace(-half, half, laser.beams, endpoint=not full_ring)
         self._caster = RayCaster(
             self._static_blocked, grid.resolution, self._origin_xy, self.beam_angles, laser.range_max
         )
@@ -119,7 +121,8 @@ class Simulator:
             if boxes is None:
                 continue
             blocked = rasterise_boxes(self._static_blocked, res, self._origin_xy, boxes)
-            if not (self._is_clear(blocked, start.x, start.y, need) and self._is_clear(blocked, goal[0], goal[1], need)):
+            start_clear = self._is_clear(blocked, start.x, start.y, need)
+            if not (start_clear and self._is_clear(blocked, goal[0], goal[1], need)):
                 continue
             if self._reachable(blocked, start, goal):
                 return Episode(start=start, goal=goal, boxes=tuple(boxes), seed=seed)
