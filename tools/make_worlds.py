@@ -96,7 +96,7 @@ class WorldSpec:
     obstacles: List[Rect]
     scenario: Dict[str, Any] = field(default_factory=dict)
     min_gap: float = 1.0
-    """Narrowest gap allowed between two obstacles that do not touch, m (a design rule, see :func:`narrow_gaps`)."""
+    """Narrowest gap allowed between two obstacles that do not touch, m (design rule: :func:`narrow_gaps`)."""
 
 
 def train_world() -> WorldSpec:
@@ -314,8 +314,8 @@ def rasterise(spec: WorldSpec) -> np.ndarray:
     for xmin, ymin, xmax, ymax in spec.obstacles:
         for value in (xmin, ymin, xmax, ymax):
             if abs(value / RESOLUTION - round(value / RESOLUTION)) > 1e-6:
-                raise ValueError("%s: obstacle %r is not on the %.2f m raster" % (spec.name, (xmin, ymin, xmax, ymax),
-                                                                               RESOLUTION))
+                raise ValueError("%s: obstacle %r is not on the %.2f m raster"
+                                 % (spec.name, (xmin, ymin, xmax, ymax), RESOLUTION))
         c0, c1 = int(round(xmin / RESOLUTION)), int(round(xmax / RESOLUTION))
         # Image rows count down from the top edge (y = height).
         r0, r1 = int(round((spec.height - ymax) / RESOLUTION)), int(round((spec.height - ymin) / RESOLUTION))
@@ -384,7 +384,8 @@ def world_files(spec: WorldSpec) -> Dict[str, bytes]:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out-dir", default=os.path.join(REPO_ROOT, "worlds"), help="where to write (default: worlds/)")
+    parser.add_argument("--out-dir", default=os.path.join(REPO_ROOT, "worlds"),
+                        help="where to write (default: worlds/)")
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if any file differs")
     args = parser.parse_args(argv)
     stale = []

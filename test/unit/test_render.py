@@ -9,8 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from drl_nav.sim import Simulator, SimConfig, World
-from drl_nav.sim import render
+from drl_nav.sim import SimConfig, Simulator, World, render
 from drl_nav.sim.render import layout_for, render_world, save_world_png
 from ros_fixtures import SRC_DIR
 

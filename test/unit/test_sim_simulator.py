@@ -165,3 +165,15 @@ def test_importing_the_core_does_not_load_rospy():
     code = "import sys, drl_nav.sim, drl_nav.config; assert 'rospy' not in sys.modules, 'rospy loaded'"
     subprocess.run([sys.executable, "-c", code], check=True)
 
+
+
+def test_the_map_edge_counts_as_an_obstacle(tmp_path):
+    """A map without border walls: the footprint may not hang off the grid."""
+    cv2.imwrite(str(tmp_path / "open.pgm"), np.full((40, 40), 254, np.uint8))
+    (tmp_path / "open.yaml").write_text(
+        "image: open.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nscenario:\n  start: [1.0, 1.0, 0.0]\n"
+        "  goal: [1.5, 1.0]\n")
+    sim = Simulator(World.load(str(tmp_path / "open.yaml")))
+    sim.reset(0)
+    assert sim.footprint_collides(0.1, 1.0)
+    assert not sim.footprint_collides(0.26, 1.0)

@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 import pytest
 
-from drl_nav.sim import Simulator, SimConfig, World, available_worlds
+from drl_nav.sim import SimConfig, Simulator, World, available_worlds
 from drl_nav.sim.geometry import disc_clearance, inflate, same_component
 from drl_nav.sim.occupancy import UNKNOWN
 from ros_fixtures import REPO_ROOT
@@ -124,7 +124,8 @@ def test_world_size_and_closed_border(name, size):
     assert grid.size_m == pytest.approx((size, size))
     ring = max(1, int(round(0.1 / grid.resolution)))  # at least 0.1 m of wall all round
     blocked = grid.blocked
-    assert blocked[:ring].all() and blocked[-ring:].all() and blocked[:, :ring].all() and blocked[:, -ring:].all()
+    assert blocked[:ring].all() and blocked[-ring:].all()
+    assert blocked[:, :ring].all() and blocked[:, -ring:].all()
     assert (~blocked).mean() > 0.6, "mostly free space expected"
 
 

@@ -88,8 +88,8 @@ class GRUEncoder(HistoryEncoder):
 
     @staticmethod
     def readout(hs: Tensor, mask: Tensor, params: Sequence[Tensor]) -> Tuple[Tensor, Optional[Tensor]]:
-        """(L, N, B, H) hidden states -> (N, B, H) summary and optional (N, B, L) weights."""
-        return hs[-1], None
+        """(N, L, B, H) hidden states -> (N, B, H) summary and optional (N, B, L) weights."""
+        return hs[:, -1], None
 
     @classmethod
     def encode_group(cls, calls: Sequence[EncoderCall]) -> List[EncodedHistory]:
@@ -104,13 +104,13 @@ class GRUEncoder(HistoryEncoder):
             params.append(own if trainable[i] else [p.detach() for p in own])
             n_i = own[0].shape[0]
             counts.append(n_i)
-            steps, batch = call.mask.shape[1], call.mask.shape[0]
-            xs.append(call.window.transpose(0, 1).unsqueeze(1).expand(steps, n_i, batch, -1))
-            masks.append(call.mask.t().reshape(steps, 1, batch, 1).expand(steps, n_i, batch, 1))
+            batch, steps = call.mask.shape
+            xs.append(call.window.transpose(0, 1).unsqueeze(0).expand(n_i, steps, batch, -1))
+            masks.append(call.mask.t().reshape(1, steps, batch, 1).expand(n_i, steps, batch, 1))
         stacked = [torch.cat(group) if len(order) > 1 else group[0] for group in zip(*params)]
         n_frozen = sum(n for n, i in zip(counts, order) if not trainable[i])
-        x = torch.cat(xs, 1) if len(xs) > 1 else xs[0].contiguous()
-        mask = torch.cat(masks, 1) if len(masks) > 1 else masks[0]
+        x = torch.cat(xs) if len(xs) > 1 else xs[0].contiguous()
+        mask = torch.cat(masks) if len(masks) > 1 else masks[0]
         hs = stacked_gru(x, mask, *stacked[:4], n_frozen=n_frozen)
         memory, attention = cls.readout(hs, mask, stacked[4:])
         results: List[Optional[EncodedHistory]] = [None] * len(calls)
@@ -145,10 +145,12 @@ class GRUAttentionEncoder(GRUEncoder):
     @staticmethod
     def readout(hs: Tensor, mask: Tensor, params: Sequence[Tensor]) -> Tuple[Tensor, Optional[Tensor]]:
         w_att, b_att, v_att = params
-        scores = torch.matmul(torch.tanh(torch.matmul(hs, w_att) + b_att), v_att)  # (L, N, B, 1)
-        weights = torch.softmax(scores.masked_fill(mask == 0, float("-inf")), dim=0)
-        memory = (weights * hs).sum(0)
-        return memory, weights.squeeze(-1).permute(1, 2, 0)
+        n_nets, steps, batch, hidden = hs.shape
+        flat = hs.reshape(n_nets, steps * batch, hidden)
+        scores = torch.bmm(torch.tanh(torch.bmm(flat, w_att).add_(b_att)), v_att).view(n_nets, steps, batch, 1)
+        weights = torch.softmax(scores.masked_fill(mask == 0, float("-inf")), dim=1)
+        memory = (weights * hs).sum(1)
+        return memory, weights.view(n_nets, steps, batch).transpose(1, 2)
 
 
 def encode_jointly(calls: Sequence[EncoderCall]) -> List[EncodedHistory]:

@@ -11,7 +11,7 @@ Masking: ``h_t = m_t * h'_t``.  Windows are left-padded (the valid steps are a s
 so every padded step sees ``h = 0`` before and after it, and the first valid step starts from ``h = 0`` exactly as a
 fresh GRU would: padding cannot leak into the summary, whatever the padded inputs hold.
 
-Shapes are time-major: ``L`` steps, ``N`` networks, ``B`` batch, ``D`` input, ``H`` hidden.
+Shapes are network-major: ``N`` networks, ``L`` steps, ``B`` batch, ``D`` input, ``H`` hidden.
 """
 from __future__ import annotations
 
@@ -24,36 +24,39 @@ from torch import Tensor
 def gru_forward(
     x: Tensor, mask: Tensor, w_ih: Tensor, w_hh: Tensor, b_ih: Tensor, b_hh: Tensor, save: bool = False
 ) -> Tuple[Tensor, Optional[Tuple[Tensor, Tensor, Tensor]]]:
-    """Run N GRUs over ``x`` (L, N, B, D) with ``mask`` (L, N, B, 1); return hidden states (L, N, B, H).
+    """Run N GRUs over ``x`` (N, L, B, D) with ``mask`` (N, L, B, 1); return hidden states (N, L, B, H).
 
     Weights are laid out for right-multiplication: ``w_ih`` (N, D, 3H), ``w_hh`` (N, H, 3H), biases (N, 1, 3H).
     With ``save`` the gate activations needed by :class:`StackedGRUFunction` are returned too.
     """
-    steps, n_nets, batch, _ = x.shape
+    n_nets, steps, batch, in_dim = x.shape
     hidden = w_hh.shape[1]
     two_h = 2 * hidden
     # Input projections of every step at once; only the recurrent part stays in the time loop.  The r, z parts
-    # of b_hh are added here too (a broadcast bias in the per-step baddbmm costs more than the matmul itself).
-    gi = torch.matmul(x, w_ih).add_(b_ih)
-    gi[..., :two_h] += b_hh[..., :two_h]
+    # of b_hh are added here too (a broadcast bias inside the per-step matmul costs more than the matmul).
+    bias = torch.cat([b_ih[..., :two_h] + b_hh[..., :two_h], b_ih[..., two_h:]], dim=-1)
+    gi = torch.bmm(x.reshape(n_nets, steps * batch, in_dim), w_ih).add_(bias).view(n_nets, steps, batch, -1)
+    gi_rz, gi_n = gi[..., :two_h].unbind(1), gi[..., two_h:].unbind(1)
     b_hn = b_hh[..., two_h:]
-    hs = x.new_empty(steps, n_nets, batch, hidden)
+    masks = mask.unbind(1)
+    hs = x.new_empty(n_nets, steps, batch, hidden)
+    hs_t = hs.unbind(1)
     if save:
-        rz_all = x.new_empty(steps, n_nets, batch, two_h)
-        n_all = x.new_empty(steps, n_nets, batch, hidden)
-        ghn_all = x.new_empty(steps, n_nets, batch, hidden)
+        rz_all = x.new_empty(n_nets, steps, batch, two_h)
+        n_all = x.new_empty(n_nets, steps, batch, hidden)
+        ghn_all = x.new_empty(n_nets, steps, batch, hidden)
+        rz_t, n_t, ghn_t = rz_all.unbind(1), n_all.unbind(1), ghn_all.unbind(1)
     h = x.new_zeros(n_nets, batch, hidden)
     for t in range(steps):
         gh = torch.bmm(h, w_hh)
-        gi_t = gi[t]
         if save:
-            rz = torch.add(gi_t[..., :two_h], gh[..., :two_h], out=rz_all[t]).sigmoid_()
-            ghn = torch.add(gh[..., two_h:], b_hn, out=ghn_all[t])
-            n = torch.addcmul(gi_t[..., two_h:], rz[..., :hidden], ghn, out=n_all[t]).tanh_()
+            rz = torch.add(gi_rz[t], gh[..., :two_h], out=rz_t[t]).sigmoid_()
+            ghn = torch.add(gh[..., two_h:], b_hn, out=ghn_t[t])
+            n = torch.addcmul(gi_n[t], rz[..., :hidden], ghn, out=n_t[t]).tanh_()
         else:
-            rz = torch.add(gi_t[..., :two_h], gh[..., :two_h]).sigmoid_()
-            n = torch.addcmul(gi_t[..., two_h:], rz[..., :hidden], gh[..., two_h:].add_(b_hn)).tanh_()
-        h = torch.mul(torch.lerp(n, h, rz[..., hidden:]), mask[t], out=hs[t])
+            rz = torch.add(gi_rz[t], gh[..., :two_h]).sigmoid_()
+            n = torch.addcmul(gi_n[t], rz[..., :hidden], gh[..., two_h:].add_(b_hn)).tanh_()
+        h = torch.mul(torch.lerp(n, h, rz[..., hidden:]), masks[t], out=hs_t[t])
     if not save:
         return hs, None
     return hs, (rz_all, n_all, ghn_all)
@@ -72,33 +75,39 @@ class StackedGRUFunction(torch.autograd.Function):
     @staticmethod
     def backward(ctx: Any, grad_hs: Tensor):  # type: ignore[override]
         f = ctx.n_frozen
-        x, mask, hs, rz, n, ghn, u = (t[:, f:] for t in (*ctx.saved_tensors[:2], *ctx.saved_tensors[3:], grad_hs))
-        w_hh_t = ctx.saved_tensors[2][f:].transpose(1, 2)
-        steps, n_nets, batch, hidden = hs.shape
+        x, mask, w_hh, hs, rz, n, ghn = (t[f:] for t in ctx.saved_tensors)
+        n_nets, steps, batch, hidden = hs.shape
+        in_dim = x.shape[-1]
+        rows = steps * batch
         r, z = rz[..., :hidden], rz[..., hidden:]
-        h_prev = torch.cat([hs.new_zeros(1, n_nets, batch, hidden), hs[:-1]])
+        h_prev = torch.cat([hs.new_zeros(n_nets, 1, batch, hidden), hs[:, :-1]], dim=1)
         # Gate derivatives per unit of dL/dh_t, for all steps at once (mask folded in: h_t = m_t * h'_t).
         one_minus_z = 1.0 - z
-        c_n = one_minus_z.mul(1.0 - n * n).mul_(mask)  # d a_n
+        c_n = (1.0 - n * n).mul_(one_minus_z).mul_(mask)  # d a_n
         c_z = (h_prev - n).mul_(z).mul_(one_minus_z).mul_(mask)  # d a_z
-        c_r = c_n * ghn * r * (1.0 - r)  # d a_r
-        c_gi = torch.stack([c_r, c_z, c_n], dim=3)  # (L, N, B, 3, H): gate order r, z, n
-        c_gh = torch.stack([c_r, c_z, c_n * r], dim=3)
+        c_r = (1.0 - r).mul_(r).mul_(ghn).mul_(c_n)  # d a_r
+        c_nr = c_n * r  # d (W_hn h + b_hn)
         c_h = z * mask  # direct path h_{t-1} -> h_t
-        # Back-propagation through time: u_t = dL/dh_t accumulates the recurrent path in place.
-        u = u.clone(memory_format=torch.contiguous_format)
-        d_gh = torch.empty_like(c_gh)
+        w_hh_t = w_hh.transpose(1, 2)
+        # Back-propagation through time: u_t = dL/dh_t, accumulated in place from t = L-1 down to 0.
+        u = grad_hs[f:].clone(memory_format=torch.contiguous_format)
+        d_gh = hs.new_empty(n_nets, steps, batch, 3 * hidden)
+        u_t, d_gh_t = u.unbind(1), d_gh.unbind(1)
+        c_r_t, c_z_t, c_nr_t, c_h_t = c_r.unbind(1), c_z.unbind(1), c_nr.unbind(1), c_h.unbind(1)
         for t in range(steps - 1, -1, -1):
-            u_t = u[t]
-            torch.mul(u_t.unsqueeze(2), c_gh[t], out=d_gh[t])
+            g = d_gh_t[t]
+            torch.mul(u_t[t], c_r_t[t], out=g[..., :hidden])
+            torch.mul(u_t[t], c_z_t[t], out=g[..., hidden:2 * hidden])
+            torch.mul(u_t[t], c_nr_t[t], out=g[..., 2 * hidden:])
             if t > 0:
-                u[t - 1].add_(torch.baddbmm(u_t * c_h[t], d_gh[t].view(n_nets, batch, 3 * hidden), w_hh_t))
-        d_gi = (u.unsqueeze(3) * c_gi).view(steps, n_nets, batch, 3 * hidden)
-        d_gh = d_gh.view(steps, n_nets, batch, 3 * hidden)
-        g_w_hh = torch.einsum("lnbh,lnbk->nhk", h_prev, d_gh)
-        g_w_ih = torch.einsum("lnbd,lnbk->ndk", x, d_gi)
-        g_b_hh = d_gh.sum((0, 2)).unsqueeze(1)
-        g_b_ih = d_gi.sum((0, 2)).unsqueeze(1)
+                torch.baddbmm(torch.addcmul(u_t[t - 1], u_t[t], c_h_t[t]), g, w_hh_t, out=u_t[t - 1])
+        # Gradients w.r.t. gate pre-activations: r and z parts are shared by both projections.
+        d_gi = torch.cat([d_gh[..., :2 * hidden], u * c_n], dim=-1).view(n_nets, rows, 3 * hidden)
+        d_gh = d_gh.view(n_nets, rows, 3 * hidden)
+        g_w_hh = torch.bmm(h_prev.view(n_nets, rows, hidden).transpose(1, 2), d_gh)
+        g_w_ih = torch.bmm(x.reshape(n_nets, rows, in_dim).transpose(1, 2), d_gi)
+        g_b_hh = d_gh.sum(1, keepdim=True)
+        g_b_ih = d_gi.sum(1, keepdim=True)
         if f:
             g_w_ih, g_w_hh, g_b_ih, g_b_hh = (
                 torch.cat([g.new_zeros((f,) + g.shape[1:]), g]) for g in (g_w_ih, g_w_hh, g_b_ih, g_b_hh)
@@ -109,11 +118,11 @@ class StackedGRUFunction(torch.autograd.Function):
 def stacked_gru(
     x: Tensor, mask: Tensor, w_ih: Tensor, w_hh: Tensor, b_ih: Tensor, b_hh: Tensor, n_frozen: int = 0
 ) -> Tensor:
-    """Hidden states (L, N, B, H) of N GRUs; gradients flow to the weights of networks ``n_frozen`` .. N-1.
+    """Hidden states (N, L, B, H) of N GRUs; gradients flow to the weights of networks ``n_frozen`` .. N-1.
 
     Without autograd (``torch.no_grad``/``inference_mode``, or all weights frozen) the plain forward runs.
     """
-    needs_grad = torch.is_grad_enabled() and n_frozen < x.shape[1] and w_hh.requires_grad
+    needs_grad = torch.is_grad_enabled() and n_frozen < x.shape[0] and w_hh.requires_grad
     if not needs_grad:
         return gru_forward(x, mask, w_ih, w_hh, b_ih, b_hh)[0]
     return StackedGRUFunction.apply(x, mask, w_ih, w_hh, b_ih, b_hh, n_frozen)

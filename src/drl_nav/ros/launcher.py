@@ -32,7 +32,7 @@ class PrivateRosMaster:
         self.env.pop("ROS_HOSTNAME", None)
         self._processes: List[subprocess.Popen] = []
 
-    def __enter__(self) -> "PrivateRosMaster":
+    def __enter__(self) -> PrivateRosMaster:
         self.start(["roscore", "-p", str(self.port)], "roscore")
         self._wait_for_master()
         os.environ.update(ROS_MASTER_URI=self.uri, ROS_IP="127.0.0.1")

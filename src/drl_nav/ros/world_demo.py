@@ -16,7 +16,8 @@ import cv2
 import numpy as np
 import rospy
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Odometry
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 
@@ -73,7 +74,8 @@ def run_world_demo(out_dir: str, world: str = "train", seconds: float = 4.0, see
                 figures[topic] = {"messages": counts[topic], "rate_hz": counts[topic] / elapsed}
             scan_msg, odom_msg = last["/scan"], last["/odom"]
         figures["/scan"]["beams"] = len(scan_msg.ranges)
-        figures["/scan"]["closest_m"] = float(np.nanmin(np.where(np.isfinite(scan_msg.ranges), scan_msg.ranges, np.nan)))
+        ranges = np.asarray(scan_msg.ranges)
+        figures["/scan"]["closest_m"] = round(float(np.min(ranges[np.isfinite(ranges)], initial=np.inf)), 3)
         pose, twist_now = conv.odometry_to_pose_twist(odom_msg)
         figures["/odom"]["pose"] = [round(pose.x, 3), round(pose.y, 3), round(pose.yaw, 3)]
         figures["/odom"]["v_w"] = [round(twist_now.v, 3), round(twist_now.omega, 3)]

@@ -58,10 +58,19 @@ def rasterise_boxes(blocked: np.ndarray, resolution: float, origin_xy, boxes: Se
 
 def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
     """Blocked grid grown by a disc: cells whose centre is within ``radius_cells`` of a blocked square."""
-    free = (~blocked).astype(np.uint8)
     # Centre-to-centre distance to the nearest blocked cell, minus half a cell to reach its border.
-    dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    return (dist - 0.5) < radius_cells
+    return (distance_to_blocked(blocked) - 0.5) < radius_cells
+
+
+def distance_to_blocked(blocked: np.ndarray) -> np.ndarray:
+    """Per cell, the centre-to-centre distance (cells) to the nearest blocked cell, beyond the map included.
+
+    The map is padded with a ring of blocked cells first, because everything outside the grid
+    counts as blocked.
+    """
+    free = np.zeros((blocked.shape[0] + 2, blocked.shape[1] + 2), dtype=np.uint8)
+    free[1:-1, 1:-1] = ~blocked
+    return cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
 
 
 def same_component(free: np.ndarray, a_rc, b_rc) -> bool:

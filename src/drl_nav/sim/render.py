@@ -65,7 +65,7 @@ class Layout(NamedTuple):
 
 
 def layout_for(width_m: float, height_m: float, scale: Optional[float] = None) -> Layout:
-    """The canvas layout for a ``width_m`` x ``height_m`` map at ``scale`` px/m (default: 800 px long side)."""
+    """Canvas layout for a ``width_m`` x ``height_m`` map at ``scale`` px/m (default: long side 800 px)."""
     if scale is None:
         scale = MAP_SIDE_PX / max(width_m, height_m)
     if scale <= 0:
@@ -143,8 +143,8 @@ def render_world(
         radius = sim.config.robot.radius
         start = episode.start
         canvas.circle(start.x, start.y, radius, START_COLOUR, 2)
-        canvas.line((start.x, start.y),
-                    (start.x + radius * math.cos(start.yaw), start.y + radius * math.sin(start.yaw)), START_COLOUR, 2)
+        heading = (start.x + radius * math.cos(start.yaw), start.y + radius * math.sin(start.yaw))
+        canvas.line((start.x, start.y), heading, START_COLOUR, 2)
         gx, gy = episode.goal
         canvas.line((gx - 0.3, gy), (gx + 0.3, gy), GOAL_COLOUR, 1)
         canvas.line((gx, gy - 0.3), (gx, gy + 0.3), GOAL_COLOUR, 1)
@@ -242,7 +242,8 @@ def _draw_robot(canvas: _Canvas, sim: Simulator) -> None:
 
 def _default_title(sim: Simulator) -> str:
     width_m, height_m = sim.world.grid.size_m
-    text = "%s  %.0f x %.0f m  max %d steps" % (sim.world.name, width_m, height_m, sim.world.scenario.max_steps)
+    max_steps = sim.world.scenario.max_steps
+    text = "%s  %.0f x %.0f m  max %d steps" % (sim.world.name, width_m, height_m, max_steps)
     if sim.episode is not None and sim.episode.seed is not None:
         text += "  seed %d" % sim.episode.seed
     return text

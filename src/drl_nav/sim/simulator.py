@@ -12,7 +12,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from .config import SimConfig
-from .geometry import disc_clearance, inflate, rasterise_boxes, same_component
+from .geometry import disc_clearance, distance_to_blocked, inflate, rasterise_boxes, same_component
 from .occupancy import OCCUPIED, OccupancyGrid
 from .raycast import RayCaster
 from .types import Box, Pose2D, Scan, Twist2D
@@ -164,10 +164,7 @@ class Simulator:
 
     def _set_near_field(self) -> None:
         """Per-cell lower bound of the distance to any blocked square, m (fast no-contact test)."""
-        import cv2
-
-        free = (~self.blocked).astype(np.uint8)
-        dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        dist = distance_to_blocked(self.blocked)
         self._clearance_lb = (dist - math.sqrt(2.0)) * self.world.grid.resolution
 
     # ------------------------------------------------------------------ motion
