@@ -7,9 +7,11 @@ backward pass folds every element-wise gate derivative into coefficient tensors 
 reverse-time loop costs three operations per step.  The maths is exactly PyTorch's GRU
 (gate order r, z, n; ``n = tanh(W_in x + b_in + r * (W_hn h + b_hn))``; ``h' = (1 - z) * n + z * h``).
 
-Masking: ``h_t = m_t * h'_t``.  Windows are left-padded (the valid steps are a suffix ending at the current step),
-so every padded step sees ``h = 0`` before and after it, and the first valid step starts from ``h = 0`` exactly as a
-fresh GRU would: padding cannot leak into the summary, whatever the padded inputs hold.
+Masking: on a padded step the update gate is forced to z = 1 (its pre-activation set to +inf), so that step keeps
+``h_t = h_{t-1}`` exactly and contributes no gradient (every gate derivative carries a (1 - z) factor).  Windows are
+left-padded (the valid steps are a suffix ending at the current step), so h stays 0 through the padding and the
+first valid step starts from h = 0 exactly as a fresh GRU would: padding cannot leak into the summary, whatever the
+padded inputs hold.  This costs one operation per pass instead of one per step.
 
 Shapes are network-major: ``N`` networks, ``L`` steps, ``B`` batch, ``D`` input, ``H`` hidden.
 """
@@ -36,9 +38,9 @@ def gru_forward(
     # of b_hh are added here too (a broadcast bias inside the per-step matmul costs more than the matmul).
     bias = torch.cat([b_ih[..., :two_h] + b_hh[..., :two_h], b_ih[..., two_h:]], dim=-1)
     gi = torch.bmm(x.reshape(n_nets, steps * batch, in_dim), w_ih).add_(bias).view(n_nets, steps, batch, -1)
+    gi[..., hidden:two_h].masked_fill_(mask == 0, float("inf"))  # z = 1 on padded steps: h_t = h_{t-1}
     gi_rz, gi_n = gi[..., :two_h].unbind(1), gi[..., two_h:].unbind(1)
     b_hn = b_hh[..., two_h:]
-    masks = mask.unbind(1)
     hs = x.new_empty(n_nets, steps, batch, hidden)
     hs_t = hs.unbind(1)
     if save:
@@ -56,7 +58,7 @@ def gru_forward(
         else:
             rz = torch.add(gi_rz[t], gh[..., :two_h]).sigmoid_()
             n = torch.addcmul(gi_n[t], rz[..., :hidden], gh[..., two_h:].add_(b_hn)).tanh_()
-        h = torch.mul(torch.lerp(n, h, rz[..., hidden:]), masks[t], out=hs_t[t])
+        h = torch.lerp(n, h, rz[..., hidden:], out=hs_t[t])
     if not save:
         return hs, None
     return hs, (rz_all, n_all, ghn_all)
@@ -69,25 +71,25 @@ class StackedGRUFunction(torch.autograd.Function):
     def forward(ctx: Any, x, mask, w_ih, w_hh, b_ih, b_hh, n_frozen: int):  # type: ignore[override]
         hs, saved = gru_forward(x, mask, w_ih, w_hh, b_ih, b_hh, save=True)
         ctx.n_frozen = n_frozen
-        ctx.save_for_backward(x, mask, w_hh, hs, *saved)
+        ctx.save_for_backward(x, w_hh, hs, *saved)
         return hs
 
     @staticmethod
     def backward(ctx: Any, grad_hs: Tensor):  # type: ignore[override]
         f = ctx.n_frozen
-        x, mask, w_hh, hs, rz, n, ghn = (t[f:] for t in ctx.saved_tensors)
+        x, w_hh, hs, rz, n, ghn = (t[f:] for t in ctx.saved_tensors)
         n_nets, steps, batch, hidden = hs.shape
         in_dim = x.shape[-1]
         rows = steps * batch
         r, z = rz[..., :hidden], rz[..., hidden:]
         h_prev = torch.cat([hs.new_zeros(n_nets, 1, batch, hidden), hs[:, :-1]], dim=1)
-        # Gate derivatives per unit of dL/dh_t, for all steps at once (mask folded in: h_t = m_t * h'_t).
+        # Gate derivatives per unit of dL/dh_t, for all steps at once (zero on padded steps, where z = 1).
         one_minus_z = 1.0 - z
-        c_n = (1.0 - n * n).mul_(one_minus_z).mul_(mask)  # d a_n
-        c_z = (h_prev - n).mul_(z).mul_(one_minus_z).mul_(mask)  # d a_z
+        c_n = (1.0 - n * n).mul_(one_minus_z)  # d a_n
+        c_z = (h_prev - n).mul_(z).mul_(one_minus_z)  # d a_z
         c_r = (1.0 - r).mul_(r).mul_(ghn).mul_(c_n)  # d a_r
         c_nr = c_n * r  # d (W_hn h + b_hn)
-        c_h = z * mask  # direct path h_{t-1} -> h_t
+        c_h = z  # direct path h_{t-1} -> h_t
         w_hh_t = w_hh.transpose(1, 2)
         # Back-propagation through time: u_t = dL/dh_t, accumulated in place from t = L-1 down to 0.
         u = grad_hs[f:].clone(memory_format=torch.contiguous_format)

@@ -16,7 +16,10 @@ from drl_nav.agents.encoders import EncoderCall, HistoryEncoder, encode_jointly,
 
 
 class EnsembleLinear(nn.Module):
-    """``n`` independent linear layers: (n, B, in) -> (n, B, out); ``members`` picks a subset."""
+    """``n`` independent linear layers: (n, B, in) or shared (B, in) -> (n, B, out).
+
+    ``members`` picks a subset; ``frozen`` uses detached weights (gradients reach the input only).
+    """
 
     def __init__(self, n: int, in_dim: int, out_dim: int, generator: torch.Generator) -> None:
         super().__init__()
@@ -25,8 +28,15 @@ class EnsembleLinear(nn.Module):
         uniform_(self.weight, in_dim, generator)
         uniform_(self.bias, in_dim, generator)
 
-    def forward(self, x: Tensor, members: slice = slice(None)) -> Tensor:
-        return torch.matmul(x, self.weight[members]) + self.bias[members]
+    def forward(self, x: Tensor, members: Optional[slice] = None, frozen: bool = False) -> Tensor:
+        weight, bias = self.weight, self.bias
+        if members is not None:
+            weight, bias = weight[members], bias[members]
+        if frozen:
+            weight, bias = weight.detach(), bias.detach()
+        if weight.shape[0] == 1:  # one network: a plain addmm is the cheapest call
+            return torch.addmm(bias[0], x.reshape(-1, x.shape[-1]), weight[0]).view(1, -1, weight.shape[-1])
+        return torch.matmul(x, weight) + bias
 
 
 class EnsembleHead(nn.Module):
@@ -45,14 +55,15 @@ class EnsembleHead(nn.Module):
         self.hidden = nn.ModuleList(layers)
         self.out = EnsembleLinear(n, width, out_dim, generator)
 
-    def forward(self, x: Tensor, memory: Optional[Tensor], members: slice = slice(None)) -> Tensor:
+    def forward(self, x: Tensor, memory: Optional[Tensor], members: Optional[slice] = None,
+                frozen: bool = False) -> Tensor:
         """``x`` (B, in) shared by all members; ``memory`` (1 or n, B, M) or None; returns (n, B, out)."""
-        h = torch.relu(self.current(x, members))
+        h = torch.relu(self.current(x, members, frozen))
         if memory is not None:
             h = torch.cat([memory.expand(h.shape[0], -1, -1), h], dim=-1)
         for layer in self.hidden:
-            h = torch.relu(layer(h, members))
-        return self.out(h, members)
+            h = torch.relu(layer(h, members, frozen))
+        return self.out(h, members, frozen)
 
 
 class Actor(nn.Module):
@@ -86,9 +97,9 @@ class TwinCritic(nn.Module):
         """(2, B, 1): Q1 and Q2 of (history, state, action)."""
         return self.head(torch.cat([state, action], dim=-1), memory)
 
-    def q1(self, memory: Optional[Tensor], state: Tensor, action: Tensor) -> Tensor:
-        """(B, 1): Q1 only (the actor loss); ``memory`` is Q1's summary."""
-        return self.head(torch.cat([state, action], dim=-1), memory, members=slice(0, 1))[0]
+    def q1(self, memory: Optional[Tensor], state: Tensor, action: Tensor, frozen: bool = False) -> Tensor:
+        """(B, 1): Q1 only (the actor loss); ``memory`` is Q1's summary; ``frozen``: no gradient to the head."""
+        return self.head(torch.cat([state, action], dim=-1), memory, members=slice(0, 1), frozen=frozen)[0]
 
     def forward(self, window: Tensor, mask: Tensor, action: Tensor) -> Tensor:
         memory = encode_jointly([EncoderCall(self.encoder, window, mask)])[0].memory

@@ -1,7 +1,9 @@
 """TD3 (Fujimoto et al. 2018), one learner for all three agents; only the plugged-in encoder differs.
 
 Follows sfujim/TD3: twin critics with the minimum of the two in the target, target-policy smoothing (clipped
-noise), actor and target networks updated every ``policy_delay`` critic updates, soft target updates.
+noise), actor and target networks updated every ``policy_delay`` critic updates, soft target updates.  The one
+difference is where the actor step sits in the delay cycle (see :meth:`TD3.train`); it lets one batched pass
+encode every network's history, which is what makes the recurrent agents fast on a CPU.
 """
 from __future__ import annotations
 
@@ -125,55 +127,61 @@ class TD3:
         return self.last_attention
 
     def train(self, batch: Batch) -> TrainStats:
-        """One critic update, and every ``policy_delay``-th call an actor and target update."""
+        """One critic update, and every ``policy_delay``-th call an actor and target update.
+
+        Every network summarises its window in one batched pass, and one backward pass serves both losses.  So
+        that all summaries come from the same weights, the actor is updated against the critic as it stands
+        *before* this call's critic step (sfujim/TD3 steps the critic first): the actor still follows the
+        latest critic once every ``policy_delay`` critic updates, one critic step earlier in the cycle.
+        """
         c = self.config
         self.total_it += 1
+        update_policy = self.total_it % c.policy_delay == 0
         state, next_state = batch.obs[:, -1], batch.next_obs[:, -1]
 
-        # Summarise the histories in one batched pass: target networks read the next windows, the critic the
-        # current ones (the encoders do not see actions, so all three can run before any head).
-        next_pi, next_q, current = encode_jointly([
+        # Summarise the histories: target networks read the next windows, the critic and actor the current ones
+        calls = [
             EncoderCall(self.actor_target.encoder, batch.next_obs, batch.next_mask),
             EncoderCall(self.critic_target.encoder, batch.next_obs, batch.next_mask),
             EncoderCall(self.critic.encoder, batch.obs, batch.mask),
-        ])
+        ]
+        if update_policy:
+            calls.append(EncoderCall(self.actor.encoder, batch.obs, batch.mask))
+        encoded = encode_jointly(calls)
         with torch.no_grad():
             # Select action according to the target policy and add clipped noise (target policy smoothing)
             noise = torch.randn(batch.action.shape, generator=self.generator).mul_(c.policy_noise)
             noise.clamp_(-c.noise_clip, c.noise_clip)
-            next_action = (self.actor_target.policy(next_pi.memory, next_state) + noise).clamp_(-1.0, 1.0)
+            next_action = (self.actor_target.policy(encoded[0].memory, next_state) + noise).clamp_(-1.0, 1.0)
             # Compute the target Q value: r + gamma * (1 - terminated) * min(Q1', Q2'); truncation bootstraps
-            target_q = self.critic_target.q_values(next_q.memory, next_state, next_action).min(dim=0).values
+            target_q = self.critic_target.q_values(encoded[1].memory, next_state, next_action).min(dim=0).values
             target_q = batch.reward + c.gamma * (1.0 - batch.terminated) * target_q
 
         # Get current Q estimates
-        current_q = self.critic.q_values(current.memory, state, batch.action)
+        current_q = self.critic.q_values(encoded[2].memory, state, batch.action)
         # Compute critic loss: MSE(Q1, y) + MSE(Q2, y)
         critic_loss = (current_q - target_q).pow(2).mean(dim=(1, 2)).sum()
-        # Optimize the critic
-        self.critic_optimizer.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        self.critic_optimizer.step()
-
-        actor_loss = float("nan")
+        loss = critic_loss
+        actor_loss = None
         # Delayed policy updates
-        if self.total_it % c.policy_delay == 0:
-            # Compute actor loss: -Q1(s, pi(s)); Q1's history summary needs no gradient (it ignores the action)
-            q1_history, pi_history = encode_jointly([
-                EncoderCall(self.critic.encoder, batch.obs, batch.mask, frozen=True, members=slice(0, 1)),
-                EncoderCall(self.actor.encoder, batch.obs, batch.mask),
-            ])
-            action = self.actor.policy(pi_history.memory, state)
-            loss = -self.critic.q1(q1_history.memory, state, action).mean()
-            # Optimize the actor (gradients reach the actor's parameters only)
+        if update_policy:
+            # Compute actor loss -Q1(s, pi(s)) through a frozen Q1: its gradient reaches the actor only
+            q1_memory = None if encoded[2].memory is None else encoded[2].memory[:1].detach()
+            action = self.actor.policy(encoded[3].memory, state)
+            actor_loss = -self.critic.q1(q1_memory, state, action, frozen=True).mean()
+            loss = critic_loss + actor_loss
             self.actor_optimizer.zero_grad(set_to_none=True)
-            loss.backward(inputs=self._actor_params)
+        # Optimize the critic (and the actor): the two losses share no parameters
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        self.critic_optimizer.step()
+        if update_policy:
             self.actor_optimizer.step()
-            actor_loss = loss.item()
             # Update the frozen target models
             polyak_update(self._critic_params, self._critic_target_params, c.tau)
             polyak_update(self._actor_params, self._actor_target_params, c.tau)
-        return TrainStats(critic_loss.item(), actor_loss, current_q[0].mean().item())
+        return TrainStats(critic_loss.item(), float("nan") if actor_loss is None else actor_loss.item(),
+                          current_q[0].mean().item())
 
     # ----------------------------------------------------------------------------------------------- checkpoints
     def state_dict(self) -> Dict[str, Any]:
