@@ -10,7 +10,7 @@
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config."/>
   <arg name="required" default="false" doc="End the whole launch when the world node exits."/>
 
-  <param name="use_sim_time" value="true"/>
+  <param name="/use_sim_time" value="true"/>
 
   <node pkg="drl_nav" type="world_node" name="world_node" output="screen" required="$(arg required)">
     <rosparam command="load" file="$(find drl_nav)/config/world.yaml"/>

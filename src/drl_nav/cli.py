@@ -43,6 +43,15 @@ def cmd_bench_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_ros(args: argparse.Namespace) -> int:
+    from .ros.bench_ros import bench_ros
+
+    figures = bench_ros(steps=args.steps, world=args.world)
+    _print_figures(figures, args.json,
+                   "ROS lockstep loop (world + gazebo_env + constant agent), %d steps:" % args.steps)
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from .ros.world_demo import print_figures, run_world_demo
 
@@ -77,6 +86,11 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--seconds", type=float, default=3.0, help="measuring time, s")
     sim.add_argument("--json", action="store_true", help="print JSON")
     sim.set_defaults(func=cmd_bench_sim)
+    ros = bench.add_parser("ros", help="control steps per second through a real roscore (lockstep)")
+    ros.add_argument("--steps", type=int, default=2000, help="control steps to run (default 2000)")
+    ros.add_argument("--world", default="train", help="world (default train)")
+    ros.add_argument("--json", action="store_true", help="print JSON")
+    ros.set_defaults(func=cmd_bench_ros)
     demo = sub.add_parser("demo", help="the most complete thing drl_nav does so far, over real ROS")
     demo.add_argument("--out", default="demo_output", help="output directory (default: demo_output)")
     demo.add_argument("--world", default="train", help="world to run (default: train)")

@@ -33,7 +33,7 @@ from typing import Any, Optional, Tuple
 import numpy as np
 
 _TWO_PI = 2.0 * math.pi
-_ANGLE_EPS = 1e-9  # rad of float slack when comparing beam angles with sector edges
+_ANGLE_EPS = 1e-6  # rad: LaserScan carries angles as float32 (~1e-7 rad of rounding)
 
 
 class ScanGeometryError(ValueError):

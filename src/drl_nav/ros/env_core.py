@@ -48,9 +48,10 @@ class GazeboEnvConfig:
     """Call the world's ``reset_world`` service to start every episode; false on a real robot (goals
     then come from the ``goal`` / ``move_base_simple/goal`` topics)."""
     first_seed: int = -1
-    """Seed of the first reset; -1 continues the world's RNG stream (env.launch passes its ``seed``)."""
+    """Seed of the first reset when ``episode_seeds`` is empty; -1 continues the world's RNG stream
+    (env.launch passes its ``seed``, so the first episode is the world's seeded first episode)."""
     episode_seeds: List[int] = field(default_factory=list)
-    """Seeds of the first resets, in order (evaluation); after the list, resets continue the stream."""
+    """Seeds of the first resets, in order (evaluation); after the list, resets continue the stream (-1)."""
     max_episodes: int = 0
     """Stop resetting after this many finished episodes; 0: never stop."""
     use_contact: bool = True
@@ -65,6 +66,9 @@ class GazeboEnvConfig:
     max_odom_jump: float = 1.0
     """Largest believable move between two steps, m; a larger jump restarts the episode toward the
     same goal (warned); 0: no check."""
+    reset_timeout: float = 5.0
+    """Wall seconds to wait for a reset's first observation before resetting again with the same seed;
+    0: wait forever."""
     map_frame: str = "map"
     """Frame of the goal marker, the path and NavState headers (odometry poses are taken as map poses)."""
     warn_period: float = 5.0
@@ -78,12 +82,13 @@ class GazeboEnvConfig:
 
     def __post_init__(self) -> None:
         for name in ("sync_tolerance", "control_period", "control_period_slack", "max_odom_jump",
-                     "warn_period", "viz_period"):
+                     "reset_timeout", "warn_period", "viz_period"):
             if getattr(self, name) < 0:
                 raise ValueError("%s must be >= 0" % name)
         if self.max_episodes < 0:
             raise ValueError("max_episodes must be >= 0")
-        self.episode_seeds = [int(seed) for seed in self.episode_seeds]
+        seeds = self.episode_seeds
+        self.episode_seeds = [int(seeds)] if isinstance(seeds, int) else [int(seed) for seed in seeds]
 
     def seed_of_reset(self, n: int) -> int:
         """Seed of the n-th reset (1-based): ``episode_seeds``, else ``first_seed`` for the first, else -1."""
@@ -227,6 +232,21 @@ class GazeboEnvCore:
             self._request_reset()
         else:
             self.phase = IDLE
+
+    @property
+    def awaits_reset_observation(self) -> bool:
+        """A reset was answered but its first observation has not come (yet)."""
+        return self.phase == WAIT_START and self._start_source == "reset"
+
+    def reset_observation_lost(self) -> None:
+        """The reset's first observation never came (e.g. it was published before a connection was up):
+        reset again with the same seed (a seed of -1 then draws the next episode of the stream)."""
+        if not self.awaits_reset_observation:
+            return
+        self.outputs.warn("reset_lost", "no observation stamped %.3f s came after reset_world (seed %d); "
+                          "resetting again" % (self._start_after / NS_PER_S, self._reset_seed))
+        self.phase = WAIT_RESET
+        self.outputs.request_reset(self._reset_seed)
 
     @property
     def waiting_for(self) -> Optional[str]:

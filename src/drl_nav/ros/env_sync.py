@@ -27,6 +27,9 @@ from ..env.sectors import ScanGeometryError, sector_layout
 
 NS_PER_S = 1_000_000_000
 
+FLOAT32_ANGLE_SLACK = 1e-6
+"""rad: how far LaserScan's float32 angle fields may sit from the values the sender meant."""
+
 
 def seconds_to_ns(seconds: float) -> int:
     return int(round(float(seconds) * NS_PER_S))
@@ -258,6 +261,24 @@ class ScanMonitor:
         if not np.isfinite(ranges).any():
             problems.append(("scan_no_finite", "scan has no finite range (all NaN/inf); it reads as free space"))
         return True, problems
+
+
+def centre_float32_scan(scan: Any) -> Any:
+    """Give a scan centred on the heading up to float32 rounding exactly centred angle limits (in place).
+
+    LaserScan carries ``angle_min`` and ``angle_increment`` as float32 (about 1e-7 rad of rounding),
+    while the sector binning places the FOV edges at +-(beams - 1) * increment / 2 with a 1e-9 rad
+    tolerance, so the first beam of a centred scan can fall just outside the rightmost sector and
+    the state then differs from NavEnv's, which bins the same scan in float64.  A scan whose
+    ``angle_min`` is within :data:`FLOAT32_ANGLE_SLACK` of -(beams - 1) * increment / 2 gets exactly
+    that value (and ``angle_max`` its opposite); any other scan is left alone.
+    """
+    beams = len(scan.ranges)
+    half = float(scan.angle_increment) * (beams - 1) / 2.0
+    if beams >= 2 and math.isfinite(half) and abs(float(scan.angle_min) + half) < FLOAT32_ANGLE_SLACK:
+        scan.angle_min = -half
+        scan.angle_max = half
+    return scan
 
 
 def odometry_problem(pose: Any, twist: Any) -> Optional[str]:

@@ -1,0 +1,16 @@
+# Private parameters of gazebo_env (see `drl_nav.ros.env_core.GazeboEnvConfig`).
+# world, first_seed, episode_seeds and env/max_steps come from env.launch arguments.
+auto_reset: true            # call reset_world to start each episode (false on a real robot)
+max_episodes: 0             # stop resetting after this many finished episodes; 0 = never
+use_contact: true           # pair the contact topic into each step (false: no contact sensor)
+sync_tolerance: 0.0         # s; 0 = scan and odom stamps must be equal (the simulator)
+control_period: 0.1         # s of stamp time between two states; 0 = every scan
+control_period_slack: 0.005 # s; a scan is due from control_period minus this on
+max_odom_jump: 1.0          # m between two steps; more restarts the episode; 0 = no check
+reset_timeout: 5.0          # wall s to wait for a reset's first observation, then reset again (same seed)
+map_frame: map
+warn_period: 5.0            # wall s between repeats of one warning
+viz_period: 0.2             # wall s between path / text marker updates (only while subscribed)
+text_marker: true
+# drl_nav.env.EnvConfig overrides go under env/, e.g.
+# env: {laser_collision_range: 0.3, goal_tolerance: 0.1}

@@ -1,0 +1,125 @@
+"""The agent node: a trained (or training) TD3 / GRU-TD3 / GRU-Attention TD3 policy behind ROS topics."""
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from typing import Any, Dict
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import Twist
+from std_msgs.msg import Float32MultiArray
+
+from ..agents.checkpoint import CheckpointError
+from ..agents.policy import HistoryPolicy
+from ..config import ConfigError, build_config
+from ..env.action import action_to_velocity
+from ..env.config import EnvConfig
+from .params import read_config
+
+MODES = ("test", "train")
+
+
+@dataclass
+class AgentNodeConfig:
+    """The agent node's ``~params``."""
+
+    mode: str = "test"
+    """``test``: run a checkpoint without noise; ``train``: learn online (exploration, replay, updates)."""
+    agent: str = "gru_attention_td3"
+    """Expected agent: td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused)."""
+    model: str = ""
+    """Checkpoint file (``.pt``) or model directory (its ``checkpoints/best.pt`` is used), test mode."""
+    episodes: int = 0
+    """Shut the node down (ending a launch where it is required) after this many episodes; 0 = never."""
+    max_speed: float = 1.0
+    """Safety cap on the commanded linear speed, m/s (below the env's v_max on a real robot)."""
+    env: Dict[str, Any] = field(default_factory=dict)
+    """drl_nav.env.EnvConfig overrides; must match the gazebo_env node's (v_max, omega_max)."""
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
+
+
+def resolve_checkpoint(model: str) -> str:
+    """A checkpoint path from a ``.pt`` file or a model directory (best.pt, else last.pt)."""
+    import os
+
+    if os.path.isdir(model):
+        for name in ("best.pt", "last.pt"):
+            path = os.path.join(model, "checkpoints", name)
+            if os.path.isfile(path):
+                return path
+        raise CheckpointError("model directory %s has no checkpoints/best.pt or checkpoints/last.pt" % model)
+    return model
+
+
+class AgentNode:
+    """Answers every live NavState with one velocity command from the policy."""
+
+    def __init__(self, config: AgentNodeConfig, policy: HistoryPolicy, env_config: EnvConfig) -> None:
+        from drl_nav.msg import NavState
+
+        self.config = config
+        self.policy = policy
+        self.env_config = env_config
+        self._episode = None
+        self._episodes_done = 0
+        self.cmd_pub = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
+        self.attention_pub = rospy.Publisher("attention", Float32MultiArray, queue_size=1)
+        self.state_sub = rospy.Subscriber("r1/nav_state", NavState, self._on_state, queue_size=1, tcp_nodelay=True)
+
+    def _on_state(self, msg) -> None:
+        if msg.episode != self._episode or msg.step == 0:
+            self._episode = msg.episode
+            self.policy.reset()  # a new episode: forget the history
+        if msg.terminated or msg.truncated:
+            self._episodes_done += 1
+            rospy.loginfo("agent_node: episode %d ended: %s after %d steps" % (msg.episode, msg.outcome, msg.step))
+            if self.config.episodes and self._episodes_done >= self.config.episodes:
+                self.cmd_pub.publish(Twist())
+                rospy.signal_shutdown("%d episodes done" % self._episodes_done)
+            return
+        action = self.policy.act(np.asarray(msg.state, dtype=np.float32))
+        command = action_to_velocity(action, self.env_config)
+        if not command.valid:
+            rospy.logwarn_throttle(5.0, "agent_node: the policy returned a non-finite action; stopping")
+        twist = Twist()
+        twist.linear.x = min(command.v, self.config.max_speed)
+        twist.angular.z = command.omega
+        self.cmd_pub.publish(twist)
+        attention = self.policy.attention
+        if attention is not None and self.attention_pub.get_num_connections():
+            self.attention_pub.publish(Float32MultiArray(data=attention.tolist()))
+
+
+def main() -> None:
+    """Run the agent node.
+
+    Subscribes: r1/nav_state (drl_nav/NavState): the 24-value state; a new episode number (or step 0)
+      clears the history; a terminated or truncated state gets no command.
+    Publishes: r1/cmd_vel (geometry_msgs/Twist): linear.x = (a0 + 1) / 2 m/s (capped at ~max_speed),
+      angular.z = a1 rad/s; attention (std_msgs/Float32MultiArray): GRU-Att's weights over the history.
+    Params: ~mode (test|train, "test"), ~agent (str, "gru_attention_td3"), ~model (checkpoint .pt or
+      model dir, test mode), ~episodes (int, 0 = run forever), ~max_speed (m/s, 1.0),
+      ~env (dict of EnvConfig overrides, e.g. v_max / omega_max; keep them equal to gazebo_env's).
+    """
+    rospy.init_node("agent_node")
+    try:
+        config = read_config(AgentNodeConfig)
+        env_config = build_config(EnvConfig, config.env, source="%s ~env" % rospy.get_name())
+        if config.mode == "train":
+            from .agent_training import run_training_node
+
+            run_training_node(config, env_config)
+            return
+        if not config.model:
+            raise ConfigError("~model is required in test mode (a checkpoint .pt or a model directory)")
+        policy = HistoryPolicy.from_checkpoint(resolve_checkpoint(config.model), config.agent)
+    except (CheckpointError, ConfigError, ValueError) as exc:
+        rospy.logfatal("agent_node: %s" % exc)
+        sys.exit(1)
+    AgentNode(config, policy, env_config)
+    rospy.loginfo("agent_node: %s policy from %s" % (config.agent, config.model))
+    rospy.spin()

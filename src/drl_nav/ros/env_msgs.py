@@ -1,0 +1,105 @@
+"""Plain data of the ``gazebo_env`` core -> its messages (NavState, EpisodeResult, rviz markers, path)."""
+from __future__ import annotations
+
+from typing import Sequence, Tuple
+
+import rospy
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+from visualization_msgs.msg import Marker
+
+from .conversions import point_msg, pose2d_msg, yaw_to_quaternion
+from .env_core import EpisodeResultData, NavStateData
+from .env_sync import NS_PER_S
+
+
+def ros_time(stamp_ns: int) -> rospy.Time:
+    return rospy.Time(stamp_ns // NS_PER_S, stamp_ns % NS_PER_S)
+
+
+def fill_nav_state(msg, data: NavStateData, frame_id: str):
+    """Fill a ``drl_nav/NavState`` in place (one message object is reused for every step)."""
+    msg.header.stamp = ros_time(data.stamp)
+    msg.header.frame_id = frame_id
+    msg.episode = data.episode
+    msg.step = data.step
+    msg.state = data.state  # float32[24]: serialised straight from the numpy array
+    msg.reward = data.reward
+    msg.terminated = data.terminated
+    msg.truncated = data.truncated
+    msg.outcome = data.outcome
+    msg.distance_to_goal = data.distance_to_goal
+    return msg
+
+
+def episode_result_msg(cls, data: EpisodeResultData, frame_id: str):
+    msg = cls()
+    msg.header.stamp = ros_time(data.stamp)
+    msg.header.frame_id = frame_id
+    msg.episode = data.episode
+    msg.outcome = data.outcome
+    msg.steps = data.steps
+    msg.episode_return = data.episode_return
+    msg.path_length = data.path_length
+    msg.sim_duration = data.sim_duration
+    msg.start = pose2d_msg(data.start)
+    msg.goal = point_msg(data.goal)
+    msg.terminated = data.terminated
+    msg.truncated = data.truncated
+    msg.seed = data.seed
+    return msg
+
+
+def goal_marker_msg(goal: Tuple[float, float], stamp_ns: int, frame_id: str, radius: float) -> Marker:
+    """A green disc of the goal tolerance (at least 0.1 m) at the goal."""
+    marker = Marker()
+    marker.header.stamp = ros_time(stamp_ns)
+    marker.header.frame_id = frame_id
+    marker.ns = "goal"
+    marker.id = 0
+    marker.type = Marker.CYLINDER
+    marker.action = Marker.ADD
+    marker.pose.position = point_msg(goal)
+    marker.pose.orientation.w = 1.0
+    diameter = 2.0 * max(radius, 0.1)
+    marker.scale.x = marker.scale.y = diameter
+    marker.scale.z = 0.05
+    marker.color.r, marker.color.g, marker.color.b, marker.color.a = 0.1, 0.8, 0.2, 0.8
+    return marker
+
+
+def path_msg(poses: Sequence, stamps: Sequence[int], frame_id: str) -> Path:
+    """The episode's path so far: ``poses`` (Pose2D) with their stamps (ns)."""
+    path = Path()
+    path.header.frame_id = frame_id
+    if stamps:
+        path.header.stamp = ros_time(stamps[-1])
+    for pose, stamp in zip(poses, stamps):
+        entry = PoseStamped()
+        entry.header.stamp = ros_time(stamp)
+        entry.header.frame_id = frame_id
+        entry.pose.position.x = pose.x
+        entry.pose.position.y = pose.y
+        entry.pose.orientation = yaw_to_quaternion(pose.yaw)
+        path.poses.append(entry)
+    return path
+
+
+def status_marker_msg(data: NavStateData, frame_id: str) -> Marker:
+    """Text above the robot: episode, step, measured v and omega, reward."""
+    marker = Marker()
+    marker.header.stamp = ros_time(data.stamp)
+    marker.header.frame_id = frame_id
+    marker.ns = "status"
+    marker.id = 0
+    marker.type = Marker.TEXT_VIEW_FACING
+    marker.action = Marker.ADD
+    marker.pose.position.x = data.pose.x
+    marker.pose.position.y = data.pose.y
+    marker.pose.position.z = 0.6
+    marker.pose.orientation.w = 1.0
+    marker.scale.z = 0.25
+    marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
+    marker.text = "ep %d step %d  v %.2f m/s  w %+.2f rad/s  r %+.2f  %s" % (
+        data.episode, data.step, data.twist.v, data.twist.omega, data.reward, data.outcome)
+    return marker
