@@ -52,6 +52,31 @@ def cmd_bench_ros(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    from .training import train_from_cli
+
+    result = train_from_cli(
+        agent=args.agent, world=args.world, seed=args.seed, epochs=args.epochs, epoch_steps=args.epoch_steps,
+        out=args.out, resume=args.resume, config_path=args.config, progress=not args.no_progress,
+    )
+    last = result.rows[-1] if result.rows else {}
+    print("trained %s in %s: %d epochs, final R_epoch %.1f, success %.0f %%, wall %.0f s" % (
+        args.agent, args.out, len(result.rows), last.get("R_epoch", float("nan")),
+        100 * last.get("success_rate", float("nan")), last.get("wall_time_s", float("nan"))))
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from .eval.evaluate import evaluate
+
+    models = [m for group in args.model for m in group.split(",") if m]
+    evaluate(models, worlds=args.world, episodes=args.episodes, seed=args.seed, noise_std=args.noise_std,
+             dropout=args.dropout, record_bags=args.record_bags, out=args.out, baseline=not args.no_baseline,
+             noise_sweep_episodes=args.noise_sweep, progress=not args.no_progress)
+    print("Report, figures and metrics: %s" % args.out)
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from .ros.world_demo import print_figures, run_world_demo
 
@@ -91,6 +116,35 @@ def build_parser() -> argparse.ArgumentParser:
     ros.add_argument("--world", default="train", help="world (default train)")
     ros.add_argument("--json", action="store_true", help="print JSON")
     ros.set_defaults(func=cmd_bench_ros)
+    train = sub.add_parser("train", help="train an agent in-process on NavEnv")
+    train.add_argument("--agent", required=True, choices=("td3", "gru_td3", "gru_attention_td3"))
+    train.add_argument("--world", default="train", help="training world (default: train)")
+    train.add_argument("--seed", type=int, default=0, help="run seed (networks, exploration, replay, episodes)")
+    train.add_argument("--epochs", type=int, default=None, help="epochs (default: the recipe's)")
+    train.add_argument("--epoch-steps", type=int, default=None, help="env steps per epoch (default: the recipe's)")
+    train.add_argument("--out", required=True, help="run directory: log.csv, config.yaml, checkpoints/")
+    train.add_argument("--resume", action="store_true", help="continue from OUT/checkpoints/last.pt")
+    train.add_argument("--config", default=None,
+                       help="YAML with 'agent:' and 'trainer:' sections overriding the recipe's defaults")
+    train.add_argument("--no-progress", action="store_true", help="no progress bar")
+    train.set_defaults(func=cmd_train)
+
+    ev = sub.add_parser("evaluate", help="the paper's test protocol, metrics, figures and rosbags")
+    ev.add_argument("--model", action="append", required=True,
+                    help="a model directory (models/td3, a train --out DIR), a checkpoint .pt, or 'dwa'; repeatable")
+    ev.add_argument("--world", default="test1,test2,test3", help="comma-separated worlds or world YAML paths")
+    ev.add_argument("--episodes", type=int, default=None, help="episodes per world (default: the protocol's)")
+    ev.add_argument("--seed", type=int, default=20000, help="reset seed of episode 0 (default 20000)")
+    ev.add_argument("--noise-std", type=float, default=None, help="laser range noise sigma for every episode, m")
+    ev.add_argument("--dropout", type=float, default=None, help="laser dropout probability for every episode")
+    ev.add_argument("--record-bags", action="store_true", help="write OUT/bags/<agent>/<world>/episode_XXX.bag")
+    ev.add_argument("--noise-sweep", type=int, default=0, metavar="N",
+                    help="also run the noise study with N episodes per setting")
+    ev.add_argument("--no-baseline", action="store_true", help="leave out the DWA baseline row")
+    ev.add_argument("--no-progress", action="store_true", help="no progress output")
+    ev.add_argument("--out", required=True, help="output directory")
+    ev.set_defaults(func=cmd_evaluate)
+
     demo = sub.add_parser("demo", help="the most complete thing drl_nav does so far, over real ROS")
     demo.add_argument("--out", default="demo_output", help="output directory (default: demo_output)")
     demo.add_argument("--world", default="train", help="world to run (default: train)")

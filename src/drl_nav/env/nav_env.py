@@ -67,10 +67,11 @@ class NavEnv:
         """Start an episode (reseeding first if ``seed`` is given); returns the state and info."""
         episode = self.simulator.reset(seed)
         sim = self.simulator
-        state = self.tracker.reset(sim.scan(), sim.pose, sim.twist, episode.goal)
+        scan = sim.scan()
+        state = self.tracker.reset(scan, sim.pose, sim.twist, episode.goal)
         info = self._info(OUTCOME_RUNNING)
         info.update(start=episode.start, seed=seed, boxes=episode.boxes, action_valid=True,
-                    velocity=Twist2D(0.0, 0.0))
+                    velocity=Twist2D(0.0, 0.0), scan=scan)
         return state, info
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
@@ -82,9 +83,10 @@ class NavEnv:
         command = action_to_velocity(action, self.config)
         sim = self.simulator
         touched = sim.step_control(command.v, command.omega)
-        result = self.tracker.step(sim.scan(), sim.pose, sim.twist, touched)
+        scan = sim.scan()  # one scan per step: a second call would draw new sensor noise
+        result = self.tracker.step(scan, sim.pose, sim.twist, touched)
         info = self._info(result.outcome, result)
-        info.update(action_valid=command.valid, velocity=sim.command)
+        info.update(action_valid=command.valid, velocity=sim.command, scan=scan)
         return result.state, result.reward, result.terminated, result.truncated, info
 
     @property

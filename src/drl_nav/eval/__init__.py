@@ -1,0 +1,22 @@
+"""Evaluation of trained agents and the DWA baseline under the paper's test protocol (section 3.4).
+
+* :func:`evaluate`: every agent in every test world; writes metrics, figures, bags and ``report.md``.
+* :func:`noise_sweep`: success rate against laser noise and dropout (beyond the paper).
+* :class:`Policy`, :class:`LearnedPolicy`, :class:`DWAPolicy`: what the episodes are driven by.
+
+Never imports rospy; torch is imported only to load a learned policy, rosbags only to write bags.
+"""
+from .dwa import DWAConfig, DWAPolicy
+from .evaluate import evaluate
+from .metrics import collect_metrics, spl, summarise
+from .noise import noise_sweep
+from .policies import LearnedPolicy, Policy, load_policy
+from .protocol import DEFAULT_EVAL_SEED, EpisodeSpec, ProtocolConfig, episode_plan
+from .report import format_main_table, write_report
+from .shortest_path import astar_length, shortest_path_length
+
+__all__ = [
+    "DEFAULT_EVAL_SEED", "DWAConfig", "DWAPolicy", "EpisodeSpec", "LearnedPolicy", "Policy",
+    "ProtocolConfig", "astar_length", "collect_metrics", "episode_plan", "evaluate", "format_main_table",
+    "load_policy", "noise_sweep", "shortest_path_length", "spl", "summarise", "write_report",
+]

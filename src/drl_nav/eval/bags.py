@@ -1,0 +1,270 @@
+"""ROS1 bags of test episodes, written with the ``rosbags`` library (no ROS runtime needed).
+
+One bag per episode, readable by ROS's own ``rosbag`` API and ``rosbag play``: every connection
+carries the ROS1 message definition and md5sum (``drl_nav/NavState`` is registered from
+``msg/NavState.msg``, ``tf2_msgs/TFMessage`` from its one-line definition; rosbags' noetic store
+lacks it).  Topics (names in :class:`BagConfig`), all stamped with the simulator's time:
+
+* ``/map`` (nav_msgs/OccupancyGrid, the map with the episode's boxes) and ``/goal``
+  (geometry_msgs/PoseStamped), once at the reset, latched;
+* ``/scan`` (sensor_msgs/LaserScan, frame ``laser``), ``/odom`` (nav_msgs/Odometry, odom ->
+  base_link, measured twist), ``/tf`` (tf2_msgs/TFMessage: map -> odom (identity: the simulator's
+  odometry is exact), odom -> base_link, base_link -> laser (identity)) and ``/r1/nav_state``
+  (drl_nav/NavState) after the reset and after every step;
+* ``/r1/cmd_vel`` (geometry_msgs/Twist): each step's command (after clipping), stamped when it was given.
+
+``rosbags`` needs Python >= 3.10; it is imported only when a bag is written or read.
+"""
+from __future__ import annotations
+
+import functools
+import math
+import os
+from dataclasses import dataclass
+from typing import Any, Dict, Tuple
+
+import numpy as np
+
+from ..env.tracker import OUTCOME_RUNNING
+
+NAV_STATE_TYPE = "drl_nav/msg/NavState"
+TF_MESSAGE_TYPE = "tf2_msgs/msg/TFMessage"
+TF_MESSAGE_DEFINITION = "geometry_msgs/TransformStamped[] transforms\n"
+"""tf2_msgs/TFMessage.msg (md5 94810edda583a504dfda3829e70d7eec)."""
+
+
+@dataclass(frozen=True)
+class BagConfig:
+    """Topic and frame names of the recorded bags (those of the world node and gazebo_env, robot 'r1')."""
+
+    scan_topic: str = "/scan"
+    """sensor_msgs/LaserScan."""
+    odom_topic: str = "/odom"
+    """nav_msgs/Odometry."""
+    cmd_vel_topic: str = "/r1/cmd_vel"
+    """geometry_msgs/Twist."""
+    tf_topic: str = "/tf"
+    """tf2_msgs/TFMessage."""
+    nav_state_topic: str = "/r1/nav_state"
+    """drl_nav/NavState."""
+    goal_topic: str = "/goal"
+    """geometry_msgs/PoseStamped, latched."""
+    map_topic: str = "/map"
+    """nav_msgs/OccupancyGrid, latched."""
+    map_frame: str = "map"
+    odom_frame: str = "odom"
+    base_frame: str = "base_link"
+    laser_frame: str = "laser"
+    callerid: str = "/drl_nav_eval"
+    """Publisher name stored in the connection headers."""
+
+
+def nav_state_definition_path() -> str:
+    """``msg/NavState.msg`` of the source tree or of the catkin install space (``$DRL_NAV_MSG_DIR`` overrides)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    candidates = [os.environ.get("DRL_NAV_MSG_DIR", ""),
+                  os.path.join(here, "..", "..", "..", "msg"),
+                  os.path.join(here, "..", "..", "..", "..", "..", "share", "drl_nav", "msg")]
+    for folder in candidates:
+        path = os.path.join(folder, "NavState.msg")
+        if folder and os.path.isfile(path):
+            return os.path.normpath(path)
+    raise FileNotFoundError("NavState.msg not found in %s" % ", ".join(c for c in candidates if c))
+
+
+@functools.lru_cache(maxsize=1)
+def ros1_typestore() -> Any:
+    """rosbags' ROS1 noetic type store with drl_nav/NavState and tf2_msgs/TFMessage added."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.ROS1_NOETIC)
+    with open(nav_state_definition_path()) as handle:
+        types = get_types_from_msg(handle.read(), NAV_STATE_TYPE)
+    types.update(get_types_from_msg(TF_MESSAGE_DEFINITION, TF_MESSAGE_TYPE))
+    store.register(types)
+    return store
+
+
+def split_stamp(seconds: float) -> Tuple[int, int]:
+    """(sec, nsec) of a time in s."""
+    total = int(round(seconds * 1e9))
+    return total // 1_000_000_000, total % 1_000_000_000
+
+
+class _Messages:
+    """Builds rosbags message objects from the env's plain data."""
+
+    def __init__(self, store: Any, config: BagConfig) -> None:
+        self.t = store.types
+        self.config = config
+
+    def time(self, seconds: float) -> Any:
+        sec, nsec = split_stamp(seconds)
+        return self.t["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
+
+    def header(self, seconds: float, frame: str) -> Any:
+        return self.t["std_msgs/msg/Header"](seq=0, stamp=self.time(seconds), frame_id=frame)
+
+    def vector(self, x: float = 0.0, y: float = 0.0, z: float = 0.0) -> Any:
+        return self.t["geometry_msgs/msg/Vector3"](x=float(x), y=float(y), z=float(z))
+
+    def quaternion(self, yaw: float) -> Any:
+        return self.t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+
+    def pose(self, x: float, y: float, yaw: float) -> Any:
+        point = self.t["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0)
+        return self.t["geometry_msgs/msg/Pose"](position=point, orientation=self.quaternion(yaw))
+
+    def scan(self, scan: Any, seconds: float) -> Any:
+        return self.t["sensor_msgs/msg/LaserScan"](
+            header=self.header(seconds, self.config.laser_frame), angle_min=float(scan.angle_min),
+            angle_max=float(scan.angle_max), angle_increment=float(scan.angle_increment),
+            time_increment=float(scan.time_increment), scan_time=float(scan.scan_time),
+            range_min=float(scan.range_min), range_max=float(scan.range_max),
+            ranges=np.asarray(scan.ranges, dtype=np.float32), intensities=np.zeros(0, dtype=np.float32))
+
+    def odometry(self, pose: Any, twist: Any, seconds: float) -> Any:
+        t = self.t
+        twist_msg = t["geometry_msgs/msg/Twist"](linear=self.vector(twist.v), angular=self.vector(z=twist.omega))
+        return t["nav_msgs/msg/Odometry"](
+            header=self.header(seconds, self.config.odom_frame), child_frame_id=self.config.base_frame,
+            pose=t["geometry_msgs/msg/PoseWithCovariance"](pose=self.pose(pose.x, pose.y, pose.yaw),
+                                                           covariance=np.zeros(36)),
+            twist=t["geometry_msgs/msg/TwistWithCovariance"](twist=twist_msg, covariance=np.zeros(36)))
+
+    def twist(self, v: float, omega: float) -> Any:
+        return self.t["geometry_msgs/msg/Twist"](linear=self.vector(v), angular=self.vector(z=omega))
+
+    def transform(self, parent: str, child: str, x: float, y: float, yaw: float, seconds: float) -> Any:
+        transform = self.t["geometry_msgs/msg/Transform"](translation=self.vector(x, y), rotation=self.quaternion(yaw))
+        return self.t["geometry_msgs/msg/TransformStamped"](
+            header=self.header(seconds, parent), child_frame_id=child, transform=transform)
+
+    def tf(self, pose: Any, seconds: float) -> Any:
+        c = self.config
+        return self.t[TF_MESSAGE_TYPE](transforms=[
+            self.transform(c.map_frame, c.odom_frame, 0.0, 0.0, 0.0, seconds),
+            self.transform(c.odom_frame, c.base_frame, pose.x, pose.y, pose.yaw, seconds),
+            self.transform(c.base_frame, c.laser_frame, 0.0, 0.0, 0.0, seconds),
+        ])
+
+    def goal(self, goal: Tuple[float, float], seconds: float) -> Any:
+        return self.t["geometry_msgs/msg/PoseStamped"](
+            header=self.header(seconds, self.config.map_frame), pose=self.pose(goal[0], goal[1], 0.0))
+
+    def occupancy(self, grid: Any, seconds: float) -> Any:
+        info = self.t["nav_msgs/msg/MapMetaData"](
+            map_load_time=self.time(seconds), resolution=float(grid.resolution), width=int(grid.width),
+            height=int(grid.height), origin=self.pose(grid.origin[0], grid.origin[1], grid.origin[2]))
+        # Row-major from the lowest row (row 0 = lowest y), as ROS expects.
+        data = np.ascontiguousarray(grid.values, dtype=np.int8).ravel()
+        return self.t["nav_msgs/msg/OccupancyGrid"](header=self.header(seconds, self.config.map_frame), info=info,
+                                                    data=data)
+
+    def nav_state(self, obs: np.ndarray, info: Dict[str, Any], reward: float, terminated: bool, truncated: bool,
+                  seconds: float) -> Any:
+        state = np.asarray(obs, dtype=np.float32)
+        if state.shape != (24,):
+            raise ValueError("drl_nav/NavState holds a float32[24] state, got shape %s" % (state.shape,))
+        return self.t[NAV_STATE_TYPE](
+            header=self.header(seconds, self.config.map_frame), episode=int(info.get("episode", 0)),
+            step=int(info["step"]), state=state, reward=float(reward), terminated=bool(terminated),
+            truncated=bool(truncated), outcome=str(info.get("outcome", OUTCOME_RUNNING)),
+            distance_to_goal=float(info["distance_to_goal"]))
+
+
+class EpisodeBagWriter:
+    """Writes one episode: :meth:`start` after the reset, :meth:`step` after every step, then :meth:`close`.
+
+    An existing file at ``path`` is replaced.
+    """
+
+    def __init__(self, path: str, config: BagConfig = None) -> None:
+        from rosbags.rosbag1 import Writer
+
+        self.path = path
+        self.config = config or BagConfig()
+        self.store = ros1_typestore()
+        self.messages = _Messages(self.store, self.config)
+        folder = os.path.dirname(os.path.abspath(path))
+        os.makedirs(folder, exist_ok=True)
+        if os.path.exists(path):
+            os.remove(path)
+        self.writer = Writer(path)
+        self.writer.open()
+        self._connections: Dict[str, Any] = {}
+        self.counts: Dict[str, int] = {}
+
+    def _write(self, topic: str, msgtype: str, message: Any, seconds: float, latching: bool = False) -> None:
+        connection = self._connections.get(topic)
+        if connection is None:
+            connection = self.writer.add_connection(topic, msgtype, typestore=self.store,
+                                                    callerid=self.config.callerid, latching=1 if latching else None)
+            self._connections[topic] = connection
+        stamp_ns = int(round(seconds * 1e9))
+        self.writer.write(connection, stamp_ns, self.store.serialize_ros1(message, msgtype))
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def start(self, env: Any, obs: np.ndarray, info: Dict[str, Any]) -> None:
+        """The reset: map, goal, and the first scan, odometry, tf and nav state."""
+        c, m = self.config, self.messages
+        now = env.simulator.time
+        self._write(c.map_topic, "nav_msgs/msg/OccupancyGrid", m.occupancy(env.simulator.occupancy_with_boxes(), now),
+                    now, latching=True)
+        self._write(c.goal_topic, "geometry_msgs/msg/PoseStamped", m.goal(info["goal"], now), now, latching=True)
+        self._observation(env, obs, info, 0.0, False, False, now)
+
+    def step(self, env: Any, command_time: float, obs: np.ndarray, reward: float, terminated: bool,
+             truncated: bool, info: Dict[str, Any]) -> None:
+        """One step: the command given at ``command_time`` (s), then what the robot saw after it."""
+        command = info["velocity"]
+        self._write(self.config.cmd_vel_topic, "geometry_msgs/msg/Twist", self.messages.twist(command.v, command.omega),
+                    command_time)
+        self._observation(env, obs, info, reward, terminated, truncated, env.simulator.time)
+
+    def _observation(self, env: Any, obs: np.ndarray, info: Dict[str, Any], reward: float, terminated: bool,
+                     truncated: bool, now: float) -> None:
+        c, m = self.config, self.messages
+        scan = info.get("scan")
+        if scan is None:
+            raise KeyError("EpisodeBagWriter needs info['scan'] (see drl_nav.eval.runner.ScanTap)")
+        pose = info["pose"]
+        self._write(c.tf_topic, TF_MESSAGE_TYPE, m.tf(pose, now), now)
+        self._write(c.scan_topic, "sensor_msgs/msg/LaserScan", m.scan(scan, now), now)
+        self._write(c.odom_topic, "nav_msgs/msg/Odometry", m.odometry(pose, info["twist"], now), now)
+        self._write(c.nav_state_topic, NAV_STATE_TYPE, m.nav_state(obs, info, reward, terminated, truncated, now), now)
+
+    def close(self) -> None:
+        self.writer.close()
+
+
+def read_bag_summary(path: str) -> Dict[str, Any]:
+    """Topics (type, md5sum, message count) and time range (s) of a ROS1 bag, read with rosbags."""
+    from rosbags.rosbag1 import Reader
+
+    with Reader(path) as reader:
+        topics = {}
+        for connection in reader.connections:
+            entry = topics.setdefault(connection.topic, {"type": connection.msgtype, "md5sum": connection.digest,
+                                                         "count": 0})
+            entry["count"] += connection.msgcount
+        return {"topics": topics, "start": reader.start_time * 1e-9, "end": reader.end_time * 1e-9,
+                "message_count": reader.message_count}
+
+
+def read_bag_messages(path: str, topic: str) -> list:
+    """Every message on ``topic`` as (time in s, deserialised rosbags object), in time order."""
+    from rosbags.rosbag1 import Reader
+
+    store = ros1_typestore()
+    out = []
+    with Reader(path) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        for connection, stamp, raw in reader.messages(connections=connections):
+            out.append((stamp * 1e-9, store.deserialize_ros1(raw, connection.msgtype)))
+    return out
+
+
+def bag_path(out: str, agent: str, world: str, index: int) -> str:
+    """``OUT/bags/<agent>/<world>/episode_XXX.bag``."""
+    return os.path.join(out, "bags", agent, world, "episode_%03d.bag" % index)

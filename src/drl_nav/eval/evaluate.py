@@ -1,0 +1,146 @@
+"""The evaluation entry point: run the protocol for every agent and world, write metrics, figures, report.
+
+``python -m drl_nav evaluate --model DIR [--model DIR ...] --world test1,test2,test3 [--episodes N]
+[--seed S] [--noise-std X --dropout P] [--record-bags] --out OUT`` maps one to one onto
+:func:`evaluate`'s arguments.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import sys
+from typing import Dict, List, Optional, Sequence, Union
+
+from ..config import config_to_dict
+from ..sim.world import World
+from .bags import bag_path
+from .dwa import DWAConfig
+from .figures import make_figures
+from .metrics import Metrics, collect_metrics
+from .noise import sweep_agents, write_noise_outputs
+from .policies import DWA_SPEC, EvaluatedAgent, load_agents
+from .protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
+from .records import EpisodeRecord
+from .report import (
+    format_main_table,
+    write_episodes_csv,
+    write_json,
+    write_metrics_csv,
+    write_report,
+    write_trajectories,
+)
+from .runner import WorldEnvs, run_episode
+
+DEFAULT_WORLDS = ("test1", "test2", "test3")
+
+
+def split_worlds(worlds: Union[str, Sequence[str]]) -> List[str]:
+    """'test1,test2' or ['test1', 'test2,test3'] -> ['test1', 'test2', 'test3']."""
+    items = [worlds] if isinstance(worlds, str) else list(worlds)
+    return [w.strip() for item in items for w in item.split(",") if w.strip()]
+
+
+def evaluate(
+    models: Sequence[str],
+    worlds: Union[str, Sequence[str]] = DEFAULT_WORLDS,
+    episodes: Optional[int] = None,
+    seed: int = DEFAULT_EVAL_SEED,
+    noise_std: Optional[float] = None,
+    dropout: Optional[float] = None,
+    record_bags: bool = False,
+    out: str = "eval_output",
+    baseline: bool = True,
+    noise_sweep_episodes: int = 0,
+    max_steps: Optional[int] = None,
+    figures: bool = True,
+    print_table: bool = True,
+    progress: bool = True,
+    protocol: ProtocolConfig = None,
+    dwa_config: DWAConfig = None,
+    torch_threads: Optional[int] = 1,
+) -> Metrics:
+    """Evaluate ``models`` (model directories, checkpoints, or 'dwa') in ``worlds``; return the metrics.
+
+    ``episodes`` per world (None: the protocol's, see :mod:`drl_nav.eval.protocol`); ``seed`` is
+    episode 0's reset seed; ``noise_std`` (m) / ``dropout`` replace the protocol's sensor noise in
+    every episode; ``record_bags`` writes ``OUT/bags/<agent>/<world>/episode_XXX.bag``.  Beyond the CLI's
+    flags: ``baseline`` adds the DWA planner when it is not among the models; ``noise_sweep_episodes``
+    > 0 also runs the noise sweep on the first random world (else the first world) with that many
+    episodes per setting; ``max_steps`` overrides the worlds' step limits (for quick runs); torch runs
+    on ``torch_threads`` threads (small networks are fastest on one).
+
+    Writes ``metrics.json`` ({agent: {world: {...}}}), ``metrics.csv``, ``episodes.csv``,
+    ``trajectories.json``, ``run.json`` (the settings), the figures and ``report.md`` into ``out``,
+    and prints the main table when ``print_table``.
+    """
+    protocol = protocol or ProtocolConfig()
+    specs = list(models) + ([DWA_SPEC] if baseline and DWA_SPEC not in models else [])
+    if not specs:
+        raise ValueError("nothing to evaluate: give at least one model (or 'dwa')")
+    agents = load_agents(specs, dwa_config=dwa_config)
+    if torch_threads is not None and any(a.kind != DWA_SPEC for a in agents):
+        import torch
+
+        torch.set_num_threads(int(torch_threads))
+    loaded = _load_worlds(split_worlds(worlds))
+    os.makedirs(out, exist_ok=True)
+
+    records: List[EpisodeRecord] = []
+    envs = None
+    for world in loaded.values():
+        envs = WorldEnvs(world, max_steps=max_steps)
+        plan = episode_plan(world, episodes, seed, noise_std, dropout, protocol)
+        for agent in agents:
+            done = [run_episode(envs, agent.policy, spec,
+                                bag_path(out, agent.name, world.name, spec.index) if record_bags else None)
+                    for spec in plan]
+            records += done
+            if progress:
+                successes = sum(r.success for r in done)
+                print("evaluate: %s in %s: %d/%d reached the goal" % (agent.label, world.name, successes, len(done)),
+                      file=sys.stderr)
+    metrics = collect_metrics(records)
+    write_json(os.path.join(out, "metrics.json"), metrics)
+    write_metrics_csv(os.path.join(out, "metrics.csv"), metrics)
+    write_episodes_csv(os.path.join(out, "episodes.csv"), records)
+    write_trajectories(os.path.join(out, "trajectories.json"), records)
+    write_json(os.path.join(out, "run.json"), _run_description(agents, loaded, specs, episodes, seed, noise_std,
+                                                               dropout, record_bags, max_steps, protocol,
+                                                               dwa_config))
+    if figures:
+        env = envs.get(0.0, 0.0)
+        make_figures(out, records, agents, loaded, goal_tolerance=env.config.goal_tolerance,
+                     robot_radius=env.sim_config.robot.radius)
+    if noise_sweep_episodes > 0:
+        target = next((w for w in loaded.values() if not is_fixed_world(w)), next(iter(loaded.values())))
+        results = sweep_agents(agents, target, noise_sweep_episodes, seed, max_steps=max_steps, progress=progress)
+        write_noise_outputs(out, agents, target, noise_sweep_episodes, seed, results)
+    write_report(out)
+    if print_table:
+        print(format_main_table(metrics, {a.name: a.label for a in agents}))
+    return metrics
+
+
+def _load_worlds(names: Sequence[str]) -> Dict[str, World]:
+    loaded: Dict[str, World] = {}
+    for name in names:
+        world = World.load(name)
+        if world.name in loaded and loaded[world.name].path != world.path:
+            raise ValueError("two worlds are named '%s' (%s, %s)" % (world.name, loaded[world.name].path, world.path))
+        loaded[world.name] = world
+    if not loaded:
+        raise ValueError("no worlds given")
+    return loaded
+
+
+def _run_description(agents: Sequence[EvaluatedAgent], worlds: Dict[str, World], models: Sequence[str],
+                     episodes: Optional[int], seed: int, noise_std: Optional[float], dropout: Optional[float],
+                     record_bags: bool, max_steps: Optional[int], protocol: ProtocolConfig,
+                     dwa_config: Optional[DWAConfig]) -> dict:
+    return {
+        "models": list(models), "agents": [a.describe() for a in agents],
+        "worlds": [{"name": w.name, "path": w.path, "fixed": is_fixed_world(w)} for w in worlds.values()],
+        "episodes": episodes, "seed": seed, "noise_std": noise_std, "dropout": dropout, "record_bags": record_bags,
+        "max_steps": max_steps, "protocol": dataclasses.asdict(protocol),
+        "dwa": config_to_dict(dwa_config or DWAConfig()),
+    }

@@ -1,0 +1,75 @@
+"""Robustness to sensor noise (beyond the paper): success rate against laser noise sigma and beam dropout."""
+from __future__ import annotations
+
+import os
+import sys
+from typing import Any, Dict, List, Optional, Sequence
+
+from ..sim.world import World
+from .charts import plot_noise_robustness
+from .metrics import summarise
+from .policies import EvaluatedAgent, load_agents
+from .protocol import DEFAULT_EVAL_SEED, episode_plan
+from .report import write_json, write_report
+from .runner import WorldEnvs, run_episode
+
+NOISE_LEVELS = (0.0, 0.05, 0.1, 0.2)
+"""Laser range noise sigma of the sweep, m."""
+DROPOUT_LEVELS = (0.0, 0.05)
+"""Beam dropout probabilities of the sweep."""
+
+
+def sweep_agents(agents: Sequence[EvaluatedAgent], world: World, episodes: int = 20, seed: int = DEFAULT_EVAL_SEED,
+                 noise_levels: Sequence[float] = NOISE_LEVELS, dropouts: Sequence[float] = DROPOUT_LEVELS,
+                 max_steps: Optional[int] = None, progress: bool = False) -> Dict[str, List[Dict[str, Any]]]:
+    """{agent: [{noise_std, dropout, success_rate, collision_rate, timeout_rate, mean_return, n_episodes}]}.
+
+    Every setting replays the same episode seeds, so only the sensor noise differs.
+    """
+    envs = WorldEnvs(world, max_steps=max_steps)
+    results: Dict[str, List[Dict[str, Any]]] = {a.name: [] for a in agents}
+    for dropout in dropouts:
+        for sigma in noise_levels:
+            plan = episode_plan(world, episodes, seed, noise_std=sigma, dropout=dropout)
+            for agent in agents:
+                summary = summarise([run_episode(envs, agent.policy, spec) for spec in plan])
+                results[agent.name].append({
+                    "noise_std": float(sigma), "dropout": float(dropout), "n_episodes": summary["n_episodes"],
+                    "success_rate": summary["success_rate"], "collision_rate": summary["collision_rate"],
+                    "timeout_rate": summary["timeout_rate"], "mean_return": summary["mean_return"]})
+                if progress:
+                    print("noise sweep %s sigma=%g dropout=%g: success %.0f %%" % (
+                        agent.name, sigma, dropout, 100 * summary["success_rate"]), file=sys.stderr)
+    return results
+
+
+def write_noise_outputs(out: str, agents: Sequence[EvaluatedAgent], world: World, episodes: int, seed: int,
+                        results: Dict[str, List[Dict[str, Any]]]) -> List[str]:
+    """``noise.json`` and ``noise_robustness.png`` in OUT."""
+    os.makedirs(out, exist_ok=True)
+    data = {"world": world.name, "episodes": episodes, "seed": seed, "results": results}
+    written = [write_json(os.path.join(out, "noise.json"), data)]
+    colours = {a.label: a.colour for a in agents}
+    by_label = {a.label: results[a.name] for a in agents}
+    written.append(plot_noise_robustness(by_label, colours, os.path.join(out, "noise_robustness.png"), world.name))
+    return written
+
+
+def noise_sweep(models: Sequence[str], world: str = "test1", episodes: int = 20, seed: int = DEFAULT_EVAL_SEED,
+                noise_levels: Sequence[float] = NOISE_LEVELS, dropouts: Sequence[float] = DROPOUT_LEVELS,
+                out: Optional[str] = None, max_steps: Optional[int] = None, baseline: bool = True,
+                progress: bool = True) -> Dict[str, List[Dict[str, Any]]]:
+    """Success rate vs laser noise sigma at each dropout rate, for every model and (``baseline``) DWA.
+
+    With ``out``, writes ``noise.json`` and ``noise_robustness.png`` there, and rebuilds ``report.md``
+    when OUT already holds an evaluation's ``metrics.json``.
+    """
+    specs = list(models) + (["dwa"] if baseline and "dwa" not in models else [])
+    agents = load_agents(specs)
+    loaded = World.load(world)
+    results = sweep_agents(agents, loaded, episodes, seed, noise_levels, dropouts, max_steps, progress)
+    if out is not None:
+        write_noise_outputs(out, agents, loaded, episodes, seed, results)
+        if os.path.isfile(os.path.join(out, "metrics.json")):
+            write_report(out)
+    return results

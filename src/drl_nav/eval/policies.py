@@ -1,0 +1,159 @@
+"""What the evaluation drives: a small :class:`Policy` protocol, trained agents and the DWA baseline.
+
+A policy gets the env's observation (the paper's 24-value state) and its info dict after every
+reset and step, and returns an action in [-1, 1]^2 (``drl_nav.env.action_to_velocity`` maps it).
+No exploration noise is ever added here.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence
+
+import numpy as np
+
+from ..env.config import EnvConfig
+from .colours import FALLBACK_COLOURS, agent_colour
+from .dwa import DWAConfig, DWAPolicy
+
+AGENT_LABELS = {
+    "td3": "TD3",
+    "gru_td3": "GRU-TD3",
+    "gru_attention_td3": "GRU-Attention TD3",
+    "dwa": "DWA",
+}
+"""Display names, as the paper writes them (DWA is our classical baseline)."""
+
+CHECKPOINT_NAMES = ("best.pt", "last.pt")
+"""Checkpoints looked for in ``MODEL_DIR/checkpoints/``, in this order."""
+
+DWA_SPEC = "dwa"
+"""The model argument that selects the DWA baseline instead of a model directory."""
+
+
+class Policy(Protocol):
+    """Anything :func:`drl_nav.eval.runner.run_episode` can drive."""
+
+    name: str
+    """Unique key of this policy in the outputs (an agent name such as 'td3', or 'dwa')."""
+    kind: str
+    """Agent type for labels and the paper's figures: 'td3', 'gru_td3', 'gru_attention_td3' or 'dwa'."""
+
+    def reset(self) -> None:
+        """Forget the last episode (history window, filters)."""
+
+    def act(self, obs: np.ndarray, info: Mapping[str, Any]) -> np.ndarray:
+        """The action in [-1, 1]^2 for the observation after a reset or step."""
+
+
+class LearnedPolicy:
+    """A trained TD3-family agent acting deterministically on the episode's window of recent states.
+
+    Wraps :class:`drl_nav.agents.policy.HistoryPolicy` (the same history handling as in training:
+    the last L states, left-padded with zeros and masked).
+    """
+
+    def __init__(self, history_policy: Any, name: Optional[str] = None, source: str = "") -> None:
+        self.history_policy = history_policy
+        self.learner = history_policy.learner
+        self.kind = str(self.learner.agent)
+        self.name = name or self.kind
+        self.source = source
+        """The checkpoint it came from."""
+
+    @classmethod
+    def from_model_dir(cls, path: str, name: Optional[str] = None) -> LearnedPolicy:
+        """Load ``path/checkpoints/best.pt`` (else ``last.pt``) of a model directory, or a ``.pt`` file itself."""
+        from ..agents.policy import HistoryPolicy  # torch is imported only when a learned policy is used
+
+        checkpoint = find_checkpoint(path)
+        return cls(HistoryPolicy.from_checkpoint(checkpoint), name=name, source=checkpoint)
+
+    @property
+    def attention(self) -> Optional[np.ndarray]:
+        """(L,) attention weights of the last action (gru_attention_td3), else None."""
+        return self.history_policy.attention
+
+    def reset(self) -> None:
+        self.history_policy.reset()
+
+    def act(self, obs: np.ndarray, info: Mapping[str, Any]) -> np.ndarray:
+        return np.asarray(self.history_policy.act(np.asarray(obs, dtype=np.float32)), dtype=np.float64)
+
+
+def find_checkpoint(path: str) -> str:
+    """The checkpoint file of a model directory (``checkpoints/best.pt``, else ``last.pt``) or ``path`` itself."""
+    if os.path.isfile(path):
+        return path
+    for name in CHECKPOINT_NAMES:
+        candidate = os.path.join(path, "checkpoints", name)
+        if os.path.isfile(candidate):
+            return candidate
+    raise FileNotFoundError("model %s: no checkpoints/%s" % (path, " or checkpoints/".join(CHECKPOINT_NAMES)))
+
+
+def load_policy(spec: str, env_config: EnvConfig = None, dwa_config: DWAConfig = None) -> Any:
+    """``'dwa'`` -> :class:`DWAPolicy`; anything else is a model directory (or checkpoint) to load."""
+    if spec == DWA_SPEC:
+        return DWAPolicy(dwa_config or DWAConfig(), env_config or EnvConfig())
+    return LearnedPolicy.from_model_dir(spec)
+
+
+def agent_label(kind: str) -> str:
+    """The paper's name for an agent type ('gru_attention_td3' -> 'GRU-Attention TD3')."""
+    return AGENT_LABELS.get(kind, kind)
+
+
+@dataclass
+class EvaluatedAgent:
+    """A policy under test with what the outputs need to name, colour and trace it."""
+
+    name: str
+    """Unique key in metrics.json and file names."""
+    kind: str
+    label: str
+    """Display name (the paper's spelling)."""
+    colour: str
+    """Hex colour of its lines and paths."""
+    policy: Any
+    model: str
+    """The ``--model`` argument it came from ('dwa' for the baseline)."""
+    checkpoint: str = ""
+    training_log: Optional[str] = None
+    """``log.csv`` of its training run, if there is one."""
+
+    def describe(self) -> dict:
+        return {"name": self.name, "kind": self.kind, "label": self.label, "model": self.model,
+                "checkpoint": self.checkpoint, "training_log": self.training_log}
+
+
+def training_log_path(model: str) -> Optional[str]:
+    """``MODEL_DIR/log.csv`` (also for ``MODEL_DIR/checkpoints/x.pt``), or None."""
+    folder = model
+    if os.path.isfile(model):
+        folder = os.path.dirname(os.path.dirname(os.path.abspath(model)))
+    path = os.path.join(folder, "log.csv")
+    return path if os.path.isfile(path) else None
+
+
+def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config: DWAConfig = None
+                ) -> List[EvaluatedAgent]:
+    """Load every model (or 'dwa'); a second model of one agent type gets its folder's name appended."""
+    agents: List[EvaluatedAgent] = []
+    seen: Dict[str, int] = {}
+    for index, model in enumerate(models):
+        policy = load_policy(model, env_config, dwa_config)
+        kind = policy.kind
+        count = seen.get(kind, 0)
+        seen[kind] = count + 1
+        name, label = kind, agent_label(kind)
+        if count:
+            suffix = os.path.basename(os.path.normpath(model)) or str(index)
+            name, label = "%s@%s" % (kind, suffix), "%s (%s)" % (label, suffix)
+        policy.name = name
+        agents.append(EvaluatedAgent(
+            name=name, kind=kind, label=label, colour=agent_colour(kind, index) if not count else
+            FALLBACK_COLOURS[index % len(FALLBACK_COLOURS)], policy=policy, model=model,
+            checkpoint=getattr(policy, "source", ""), training_log=None if model == DWA_SPEC else
+            training_log_path(model)))
+    return agents

@@ -1,0 +1,99 @@
+"""Episode bags written with rosbags and read back with rosbags (no ROS needed)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from drl_nav.env.sectors import bin_scan_into_sectors
+from drl_nav.eval.bags import bag_path, read_bag_messages, read_bag_summary, ros1_typestore
+from drl_nav.eval.dwa import DWAPolicy
+from drl_nav.eval.protocol import episode_plan
+from drl_nav.eval.runner import WorldEnvs, run_episode
+from drl_nav.sim.world import World
+
+pytest.importorskip("rosbags")
+
+# md5sums of ROS noetic's message classes (and of msg/NavState.msg), as rosbag and rospy compare them.
+EXPECTED = {
+    "/scan": ("sensor_msgs/msg/LaserScan", "90c7ef2dc6895d81024acba2ac42f369"),
+    "/odom": ("nav_msgs/msg/Odometry", "cd5e73d190d741a2f92e81eda573aca7"),
+    "/r1/cmd_vel": ("geometry_msgs/msg/Twist", "9f195f881246fdfa2798d1d3eebca84a"),
+    "/tf": ("tf2_msgs/msg/TFMessage", "94810edda583a504dfda3829e70d7eec"),
+    "/goal": ("geometry_msgs/msg/PoseStamped", "d3812c3cbc69362b77dc0b19b345f8f5"),
+    "/map": ("nav_msgs/msg/OccupancyGrid", "3381f2d731d4076ec5c71b0759edbe4e"),
+    "/r1/nav_state": ("drl_nav/msg/NavState", "9eb676a9b0e047484201f419f31c0e6a"),
+}
+STEPS = 12
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """One noisy test1 episode of the DWA baseline, recorded, and the same episode run again without a bag."""
+    out = str(tmp_path_factory.mktemp("bags"))
+    world = World.load("test1")
+    spec = episode_plan(world, episodes=1, seed=11, noise_std=0.05, dropout=0.05)[0]
+    path = bag_path(out, "dwa", "test1", spec.index)
+    with_bag = run_episode(WorldEnvs(world, max_steps=STEPS), DWAPolicy(), spec, bag_path=path)
+    without = run_episode(WorldEnvs(world, max_steps=STEPS), DWAPolicy(), spec)
+    return path, with_bag, without
+
+
+def test_bag_goes_to_agent_world_episode_path(recorded):
+    path, record, _ = recorded
+    assert path.endswith("bags/dwa/test1/episode_000.bag") and record.bag == path
+
+
+def test_topics_types_md5sums_and_counts(recorded):
+    path, record, _ = recorded
+    summary = read_bag_summary(path)
+    topics = summary["topics"]
+    assert {t: (v["type"], v["md5sum"]) for t, v in topics.items()} == EXPECTED
+    n = record.steps + 1  # after the reset and after every step
+    counts = {t: v["count"] for t, v in topics.items()}
+    assert counts == {"/map": 1, "/goal": 1, "/scan": n, "/odom": n, "/tf": n, "/r1/nav_state": n,
+                      "/r1/cmd_vel": record.steps}
+    assert summary["end"] - summary["start"] == pytest.approx(0.1 * record.steps, abs=1e-6)
+
+
+def test_recording_does_not_change_the_episode(recorded):
+    _, with_bag, without = recorded
+    np.testing.assert_array_equal(with_bag.xs, without.xs)
+    assert with_bag.episode_return == without.episode_return
+
+
+def test_nav_state_and_scan_are_what_the_agent_saw(recorded):
+    path, record, _ = recorded
+    states = read_bag_messages(path, "/r1/nav_state")
+    scans = read_bag_messages(path, "/scan")
+    assert [m.step for _, m in states] == list(range(record.steps + 1))
+    assert states[-1][1].outcome == record.outcome
+    assert states[-1][1].truncated == (record.outcome == "timeout")
+    assert sum(m.reward for _, m in states) == pytest.approx(record.episode_return, abs=1e-3)
+    for (t_state, state), (t_scan, scan) in zip(states, scans):
+        assert t_state == t_scan == pytest.approx(state.header.stamp.sec + 1e-9 * state.header.stamp.nanosec)
+        sectors = bin_scan_into_sectors(scan, 20)
+        np.testing.assert_allclose(state.state[:20], np.clip(sectors / 10.0, 0, 1), atol=1e-6)
+    assert np.isnan(np.concatenate([s.ranges for _, s in scans])).any()  # the dropped beams are in the bag
+
+
+def test_odometry_tf_map_and_goal_content(recorded):
+    path, record, _ = recorded
+    odom = read_bag_messages(path, "/odom")
+    assert odom[-1][1].pose.pose.position.x == pytest.approx(record.xs[-1])
+    assert (odom[0][1].header.frame_id, odom[0][1].child_frame_id) == ("odom", "base_link")
+    tf = read_bag_messages(path, "/tf")[0][1]
+    assert [(t.header.frame_id, t.child_frame_id) for t in tf.transforms] == [
+        ("map", "odom"), ("odom", "base_link"), ("base_link", "laser")]
+    (_, grid), = read_bag_messages(path, "/map")
+    assert (grid.info.width, grid.info.height, grid.info.resolution) == (200, 200, pytest.approx(0.05))
+    assert (grid.data == 100).sum() > 0
+    (_, goal), = read_bag_messages(path, "/goal")
+    assert (goal.pose.position.x, goal.pose.position.y) == pytest.approx(record.goal)
+    cmd = read_bag_messages(path, "/r1/cmd_vel")
+    assert cmd[0][0] == pytest.approx(odom[0][0])  # the first command is given at the reset's time
+    assert all(0.0 <= m.linear.x <= 1.0 and abs(m.angular.z) <= 1.0 for _, m in cmd)
+
+
+def test_typestore_knows_nav_state_constants():
+    msgdef, md5 = ros1_typestore().generate_msgdef("drl_nav/msg/NavState")
+    assert "string OUTCOME_COLLISION=collision" in msgdef and md5 == EXPECTED["/r1/nav_state"][1]
