@@ -65,7 +65,7 @@ def load_checkpoint(path: str) -> Dict[str, Any]:
         except TypeError:  # torch < 1.13 has no weights_only
             payload = torch.load(path, map_location="cpu")
     except Exception as exc:  # unpickling raises many types; all mean "not a readable checkpoint"
-        raise CheckpointError("checkpoint %s: cannot be read (%s: %s)" % (path, type(exc).__name__, exc))
+        raise CheckpointError("checkpoint %s: cannot be read (%s: %s)" % (path, type(exc).__name__, exc)) from exc
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
         raise CheckpointError("checkpoint %s: expected format '%s', found %r" % (path, FORMAT, found))

@@ -29,6 +29,9 @@ class AgentConfig:
     """Width of the additive attention scorer, score_t = v . tanh(W h_t + b) (gru_attention_td3)."""
     share_critic_encoder: bool = True
     """Both Q heads read one history summary (one GRU); False gives each twin critic its own GRU (slower)."""
+    share_actor_encoder: bool = True
+    """The actor reads the critic's history summary, detached (DrQ/SAC-AE style: the memory path learns from the
+    TD loss only); False gives the actor its own GRU trained by the actor loss (LSTM-TD3 style, slower)."""
     actor_lr: float = 3e-4
     """Adam learning rate of the actor."""
     critic_lr: float = 3e-4
@@ -70,7 +73,9 @@ class AgentConfig:
 
     def exploration_std(self, env_steps: int) -> float:
         """Exploration noise std after ``env_steps`` env steps (linear decay, then constant)."""
-        fraction = min(1.0, max(0, env_steps - self.start_steps) / max(1, self.expl_noise_decay_steps))
+        fraction = max(0, env_steps - self.start_steps) / max(1, self.expl_noise_decay_steps)
+        if fraction >= 1.0:
+            return self.expl_noise_end
         return self.expl_noise_start + fraction * (self.expl_noise_end - self.expl_noise_start)
 
 

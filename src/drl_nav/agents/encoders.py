@@ -38,7 +38,7 @@ class EncodedHistory(NamedTuple):
 class EncoderCall(NamedTuple):
     """One request to :func:`encode_jointly`."""
 
-    encoder: "HistoryEncoder"
+    encoder: HistoryEncoder
     window: Tensor
     """(B, L, D) states, oldest first, the current state last."""
     mask: Tensor
@@ -99,9 +99,12 @@ class GRUEncoder(HistoryEncoder):
         xs, masks, params, counts = [], [], [], []
         for i in order:
             call = calls[i]
-            members = call.members if call.members is not None else slice(None)
-            own = [p[members] for p in call.encoder.gru_params() + call.encoder.readout_params()]
-            params.append(own if trainable[i] else [p.detach() for p in own])
+            own = list(call.encoder.gru_params() + call.encoder.readout_params())
+            if call.members is not None:
+                own = [p[call.members] for p in own]
+            if not trainable[i] and own[0].requires_grad:
+                own = [p.detach() for p in own]
+            params.append(own)
             n_i = own[0].shape[0]
             counts.append(n_i)
             batch, steps = call.mask.shape
@@ -161,13 +164,18 @@ def encode_jointly(calls: Sequence[EncoderCall]) -> List[EncodedHistory]:
     return kinds.pop().encode_group(calls)  # type: ignore[attr-defined]
 
 
+ENCODERS = {"td3": CurrentStateEncoder, "gru_td3": GRUEncoder, "gru_attention_td3": GRUAttentionEncoder}
+"""Registry: the encoder class that defines each agent."""
+
+
 def make_encoder(agent: str, n: int, state_dim: int, gru_hidden: int, attention_size: int,
                  generator: torch.Generator) -> HistoryEncoder:
     """The encoder that defines ``agent`` ('td3', 'gru_td3' or 'gru_attention_td3'), with ``n`` members."""
-    if agent == "td3":
-        return CurrentStateEncoder(n)
-    if agent == "gru_td3":
-        return GRUEncoder(n, state_dim, gru_hidden, generator)
-    if agent == "gru_attention_td3":
-        return GRUAttentionEncoder(n, state_dim, gru_hidden, attention_size, generator)
-    raise ValueError("unknown agent '%s'" % agent)
+    if agent not in ENCODERS:
+        raise ValueError("unknown agent '%s'; known: %s" % (agent, ", ".join(ENCODERS)))
+    cls = ENCODERS[agent]
+    if cls is CurrentStateEncoder:
+        return cls(n)
+    if cls is GRUAttentionEncoder:
+        return cls(n, state_dim, gru_hidden, attention_size, generator)
+    return cls(n, state_dim, gru_hidden, generator)

@@ -39,29 +39,26 @@ def gru_forward(
     bias = torch.cat([b_ih[..., :two_h] + b_hh[..., :two_h], b_ih[..., two_h:]], dim=-1)
     gi = torch.bmm(x.reshape(n_nets, steps * batch, in_dim), w_ih).add_(bias).view(n_nets, steps, batch, -1)
     gi[..., hidden:two_h].masked_fill_(mask == 0, float("inf"))  # z = 1 on padded steps: h_t = h_{t-1}
-    gi_rz, gi_n = gi[..., :two_h].unbind(1), gi[..., two_h:].unbind(1)
     b_hn = b_hh[..., two_h:]
+    # Every per-step view is made once here (one unbind per tensor), so the loop runs 7 operations per step.
+    gh = x.new_empty(steps, n_nets, batch, 3 * hidden)  # time-major: bmm writes a contiguous block per step
     hs = x.new_empty(n_nets, steps, batch, hidden)
-    hs_t = hs.unbind(1)
-    if save:
-        rz_all = x.new_empty(n_nets, steps, batch, two_h)
-        n_all = x.new_empty(n_nets, steps, batch, hidden)
-        ghn_all = x.new_empty(n_nets, steps, batch, hidden)
-        rz_t, n_t, ghn_t = rz_all.unbind(1), n_all.unbind(1), ghn_all.unbind(1)
+    rz = x.new_empty(n_nets, steps, batch, two_h)
+    n = x.new_empty(n_nets, steps, batch, hidden)
+    gi_rz, gi_n = gi[..., :two_h].unbind(1), gi[..., two_h:].unbind(1)
+    gh_t, gh_rz, gh_n = gh.unbind(0), gh[..., :two_h].unbind(0), gh[..., two_h:].unbind(0)
+    rz_t, r_t, z_t = rz.unbind(1), rz[..., :hidden].unbind(1), rz[..., hidden:].unbind(1)
+    n_t, hs_t = n.unbind(1), hs.unbind(1)
     h = x.new_zeros(n_nets, batch, hidden)
     for t in range(steps):
-        gh = torch.bmm(h, w_hh)
-        if save:
-            rz = torch.add(gi_rz[t], gh[..., :two_h], out=rz_t[t]).sigmoid_()
-            ghn = torch.add(gh[..., two_h:], b_hn, out=ghn_t[t])
-            n = torch.addcmul(gi_n[t], rz[..., :hidden], ghn, out=n_t[t]).tanh_()
-        else:
-            rz = torch.add(gi_rz[t], gh[..., :two_h]).sigmoid_()
-            n = torch.addcmul(gi_n[t], rz[..., :hidden], gh[..., two_h:].add_(b_hn)).tanh_()
-        h = torch.lerp(n, h, rz[..., hidden:], out=hs_t[t])
+        torch.bmm(h, w_hh, out=gh_t[t])
+        gh_n[t].add_(b_hn)
+        torch.add(gi_rz[t], gh_rz[t], out=rz_t[t]).sigmoid_()
+        torch.addcmul(gi_n[t], r_t[t], gh_n[t], out=n_t[t]).tanh_()
+        h = torch.lerp(n_t[t], h, z_t[t], out=hs_t[t])
     if not save:
         return hs, None
-    return hs, (rz_all, n_all, ghn_all)
+    return hs, (rz, n, gh[..., two_h:].transpose(0, 1))
 
 
 class StackedGRUFunction(torch.autograd.Function):
@@ -84,10 +81,10 @@ class StackedGRUFunction(torch.autograd.Function):
         r, z = rz[..., :hidden], rz[..., hidden:]
         h_prev = torch.cat([hs.new_zeros(n_nets, 1, batch, hidden), hs[:, :-1]], dim=1)
         # Gate derivatives per unit of dL/dh_t, for all steps at once (zero on padded steps, where z = 1).
-        one_minus_z = 1.0 - z
-        c_n = (1.0 - n * n).mul_(one_minus_z)  # d a_n
-        c_z = (h_prev - n).mul_(z).mul_(one_minus_z)  # d a_z
-        c_r = (1.0 - r).mul_(r).mul_(ghn).mul_(c_n)  # d a_r
+        one_minus_z = torch.rsub(z, 1.0)
+        c_n = torch.addcmul(one_minus_z, one_minus_z * n, n, value=-1.0)  # d a_n = (1 - z)(1 - n^2)
+        c_z = (h_prev - n).mul_(z).mul_(one_minus_z)  # d a_z = (h_prev - n) z (1 - z)
+        c_r = torch.addcmul(r, r, r, value=-1.0).mul_(ghn).mul_(c_n)  # d a_r = r (1 - r) ghn d a_n
         c_nr = c_n * r  # d (W_hn h + b_hn)
         c_h = z  # direct path h_{t-1} -> h_t
         w_hh_t = w_hh.transpose(1, 2)

@@ -12,7 +12,7 @@ from typing import Optional, Sequence
 import torch
 from torch import Tensor, nn
 
-from drl_nav.agents.encoders import EncoderCall, HistoryEncoder, encode_jointly, uniform_
+from drl_nav.agents.encoders import HistoryEncoder, uniform_
 
 
 class EnsembleLinear(nn.Module):
@@ -36,7 +36,9 @@ class EnsembleLinear(nn.Module):
             weight, bias = weight.detach(), bias.detach()
         if weight.shape[0] == 1:  # one network: a plain addmm is the cheapest call
             return torch.addmm(bias[0], x.reshape(-1, x.shape[-1]), weight[0]).view(1, -1, weight.shape[-1])
-        return torch.matmul(x, weight) + bias
+        if x.dim() == 2:  # an explicit expand + bmm is cheaper than matmul's broadcasting, forward and backward
+            x = x.expand(weight.shape[0], -1, -1)
+        return torch.bmm(x, weight) + bias
 
 
 class EnsembleHead(nn.Module):
@@ -67,21 +69,21 @@ class EnsembleHead(nn.Module):
 
 
 class Actor(nn.Module):
-    """Deterministic policy pi(window) -> action in [-1, 1]^A."""
+    """Deterministic policy pi(memory, state) -> action in [-1, 1]^A.
 
-    def __init__(self, encoder: HistoryEncoder, state_dim: int, action_dim: int, hidden_sizes: Sequence[int],
-                 generator: torch.Generator) -> None:
+    ``encoder`` is the actor's own history encoder, or None when it reads the critic's summary
+    (``AgentConfig.share_actor_encoder``); ``memory_dim`` is that summary's width.
+    """
+
+    def __init__(self, encoder: Optional[HistoryEncoder], memory_dim: int, state_dim: int, action_dim: int,
+                 hidden_sizes: Sequence[int], generator: torch.Generator) -> None:
         super().__init__()
         self.encoder = encoder
-        self.head = EnsembleHead(1, state_dim, encoder.out_dim, hidden_sizes, action_dim, generator)
+        self.head = EnsembleHead(1, state_dim, memory_dim, hidden_sizes, action_dim, generator)
 
     def policy(self, memory: Optional[Tensor], state: Tensor) -> Tensor:
-        """Action (B, A) from the history summary and the current state (B, D)."""
+        """Action (B, A) from the history summary (1, B, M) and the current state (B, D)."""
         return torch.tanh(self.head(state, memory)[0])
-
-    def forward(self, window: Tensor, mask: Tensor) -> Tensor:
-        memory = encode_jointly([EncoderCall(self.encoder, window, mask)])[0].memory
-        return self.policy(memory, window[:, -1])
 
 
 class TwinCritic(nn.Module):
@@ -101,6 +103,3 @@ class TwinCritic(nn.Module):
         """(B, 1): Q1 only (the actor loss); ``memory`` is Q1's summary; ``frozen``: no gradient to the head."""
         return self.head(torch.cat([state, action], dim=-1), memory, members=slice(0, 1), frozen=frozen)[0]
 
-    def forward(self, window: Tensor, mask: Tensor, action: Tensor) -> Tensor:
-        memory = encode_jointly([EncoderCall(self.encoder, window, mask)])[0].memory
-        return self.q_values(memory, window[:, -1], action)

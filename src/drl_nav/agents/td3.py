@@ -12,6 +12,7 @@ from typing import Any, Dict, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 from torch import Tensor
 
 from drl_nav.agents.checkpoint import FORMAT, CheckpointError, load_checkpoint, save_atomic
@@ -21,8 +22,13 @@ from drl_nav.agents.networks import Actor, TwinCritic
 from drl_nav.agents.replay import ReplaySample
 from drl_nav.config import build_config, config_to_dict
 
-ARCHITECTURE_KEYS = ("history_length", "hidden_sizes", "gru_hidden", "attention_size", "share_critic_encoder")
-"""Config fields that must match between a checkpoint and the learner it is loaded into."""
+ARCHITECTURE_KEYS = {
+    "td3": ("hidden_sizes",),
+    "gru_td3": ("hidden_sizes", "history_length", "gru_hidden", "share_critic_encoder", "share_actor_encoder"),
+    "gru_attention_td3": ("hidden_sizes", "history_length", "gru_hidden", "attention_size", "share_critic_encoder",
+                          "share_actor_encoder"),
+}
+"""Per agent, the config fields that must match between a checkpoint and the learner it is loaded into."""
 
 
 class Batch(NamedTuple):
@@ -39,7 +45,7 @@ class Batch(NamedTuple):
     """(B, 1) 1.0 where the next state is terminal; truncation is deliberately absent (it bootstraps)."""
 
     @classmethod
-    def from_replay(cls, sample: ReplaySample) -> "Batch":
+    def from_replay(cls, sample: ReplaySample) -> Batch:
         t = torch.from_numpy
         return cls(t(sample.obs), t(sample.obs_mask), t(sample.action), t(sample.reward).unsqueeze(1),
                    t(sample.next_obs), t(sample.next_mask), t(sample.terminated).unsqueeze(1))
@@ -82,9 +88,11 @@ class TD3:
         # One generator seeds the initial weights and then draws the target-policy smoothing noise.
         self.generator = torch.Generator().manual_seed(int(seed))
         critic_members = 1 if config.share_critic_encoder else 2
-        self.actor = Actor(self._encoder(1), state_dim, action_dim, config.hidden_sizes, self.generator)
         self.critic = TwinCritic(self._encoder(critic_members), state_dim, action_dim, config.hidden_sizes,
                                  self.generator)
+        own_encoder = None if config.share_actor_encoder else self._encoder(1)
+        self.actor = Actor(own_encoder, self.critic.encoder.out_dim, state_dim, action_dim, config.hidden_sizes,
+                           self.generator)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self._actor_params = list(self.actor.parameters())
@@ -104,7 +112,13 @@ class TD3:
     @property
     def history_length(self) -> int:
         """Window length this learner trains and acts on (1 for 'td3')."""
-        return 1 if self.actor.encoder.out_dim == 0 else self.config.history_length
+        return 1 if self.critic.encoder.out_dim == 0 else self.config.history_length
+
+    def _policy_call(self, actor: Actor, critic: TwinCritic, window: Tensor, mask: Tensor) -> EncoderCall:
+        """The encoder call whose summary ``actor`` reads: its own, or Q1's (detached) when shared."""
+        if actor.encoder is not None:
+            return EncoderCall(actor.encoder, window, mask)
+        return EncoderCall(critic.encoder, window, mask, frozen=True, members=slice(0, 1))
 
     def select_action(self, window: np.ndarray, mask: Optional[np.ndarray] = None) -> np.ndarray:
         """Deterministic action in [-1, 1]^A for a (L, D) window (oldest first) or a (D,) state."""
@@ -116,15 +130,43 @@ class TD3:
         with torch.inference_mode():
             w = torch.from_numpy(window).unsqueeze(0)
             m = torch.from_numpy(np.asarray(mask, dtype=np.float32)).unsqueeze(0)
-            encoded = encode_jointly([EncoderCall(self.actor.encoder, w, m)])[0]
+            encoded = encode_jointly([self._policy_call(self.actor, self.critic, w, m)])[0]
             action = self.actor.policy(encoded.memory, w[:, -1])[0].numpy()
         self.last_attention = None if encoded.attention is None else encoded.attention[0, 0].numpy()
         return action
 
     def attention_weights(self, window: np.ndarray, mask: Optional[np.ndarray] = None) -> Optional[np.ndarray]:
-        """The actor's (L,) attention weights over ``window`` (None for agents without attention)."""
+        """The policy's (L,) attention weights over ``window`` (None for agents without attention)."""
         self.select_action(window, mask)
         return self.last_attention
+
+    def smoothing_noise(self, shape: Sequence[int]) -> Tensor:
+        """Target policy smoothing noise: N(0, policy_noise^2), clipped to [-noise_clip, noise_clip]."""
+        c = self.config
+        noise = torch.randn(tuple(shape), generator=self.generator).mul_(c.policy_noise)
+        return noise.clamp_(-c.noise_clip, c.noise_clip)
+
+    def _target(self, batch: Batch, next_pi_memory: Optional[Tensor], next_q_memory: Optional[Tensor],
+                noise: Tensor) -> Tensor:
+        c = self.config
+        next_state = batch.next_obs[:, -1]
+        with torch.no_grad():
+            # Select action according to the target policy and add clipped noise (target policy smoothing)
+            next_action = (self.actor_target.policy(next_pi_memory, next_state) + noise).clamp_(-1.0, 1.0)
+            # Compute the target Q value: r + gamma * (1 - terminated) * min(Q1', Q2'); truncation bootstraps
+            target_q = self.critic_target.q_values(next_q_memory, next_state, next_action).min(dim=0).values
+            return torch.addcmul(batch.reward, batch.terminated.mul(-c.gamma).add_(c.gamma), target_q)
+
+    def target_q(self, batch: Batch, noise: Optional[Tensor] = None) -> Tensor:
+        """The TD target (B, 1) of ``batch`` with its own encoder pass (for tests and diagnostics)."""
+        with torch.no_grad():
+            calls = [EncoderCall(self.critic_target.encoder, batch.next_obs, batch.next_mask)]
+            calls.append(self._policy_call(self.actor_target, self.critic_target, batch.next_obs,
+                                           batch.next_mask))
+            next_q, next_pi = encode_jointly(calls)
+            if noise is None:
+                noise = self.smoothing_noise(batch.action.shape)
+            return self._target(batch, next_pi.memory, next_q.memory, noise)
 
     def train(self, batch: Batch) -> TrainStats:
         """One critic update, and every ``policy_delay``-th call an actor and target update.
@@ -137,37 +179,38 @@ class TD3:
         c = self.config
         self.total_it += 1
         update_policy = self.total_it % c.policy_delay == 0
-        state, next_state = batch.obs[:, -1], batch.next_obs[:, -1]
+        state = batch.obs[:, -1]
+        own_actor_encoder = self.actor.encoder is not None
 
-        # Summarise the histories: target networks read the next windows, the critic and actor the current ones
-        calls = [
-            EncoderCall(self.actor_target.encoder, batch.next_obs, batch.next_mask),
-            EncoderCall(self.critic_target.encoder, batch.next_obs, batch.next_mask),
-            EncoderCall(self.critic.encoder, batch.obs, batch.mask),
-        ]
-        if update_policy:
-            calls.append(EncoderCall(self.actor.encoder, batch.obs, batch.mask))
+        # Summarise the histories in one pass: target networks read the next windows, the others the current
+        calls = [EncoderCall(self.critic_target.encoder, batch.next_obs, batch.next_mask),
+                 EncoderCall(self.critic.encoder, batch.obs, batch.mask)]
+        if own_actor_encoder:
+            calls.append(EncoderCall(self.actor_target.encoder, batch.next_obs, batch.next_mask))
+            if update_policy:
+                calls.append(EncoderCall(self.actor.encoder, batch.obs, batch.mask))
         encoded = encode_jointly(calls)
-        with torch.no_grad():
-            # Select action according to the target policy and add clipped noise (target policy smoothing)
-            noise = torch.randn(batch.action.shape, generator=self.generator).mul_(c.policy_noise)
-            noise.clamp_(-c.noise_clip, c.noise_clip)
-            next_action = (self.actor_target.policy(encoded[0].memory, next_state) + noise).clamp_(-1.0, 1.0)
-            # Compute the target Q value: r + gamma * (1 - terminated) * min(Q1', Q2'); truncation bootstraps
-            target_q = self.critic_target.q_values(encoded[1].memory, next_state, next_action).min(dim=0).values
-            target_q = batch.reward + c.gamma * (1.0 - batch.terminated) * target_q
+        next_q_memory, q_memory = encoded[0].memory, encoded[1].memory
+        if own_actor_encoder:
+            next_pi_memory = encoded[2].memory
+            pi_memory = encoded[3].memory if update_policy else None
+        else:  # the actor reads Q1's summary; no gradient flows from the actor into it
+            next_pi_memory = None if next_q_memory is None else next_q_memory[:1]
+            pi_memory = None if q_memory is None else q_memory[:1].detach()
+
+        target_q = self._target(batch, next_pi_memory, next_q_memory, self.smoothing_noise(batch.action.shape))
 
         # Get current Q estimates
-        current_q = self.critic.q_values(encoded[2].memory, state, batch.action)
-        # Compute critic loss: MSE(Q1, y) + MSE(Q2, y)
-        critic_loss = (current_q - target_q).pow(2).mean(dim=(1, 2)).sum()
+        current_q = self.critic.q_values(q_memory, state, batch.action)
+        # Compute critic loss: MSE(Q1, y) + MSE(Q2, y) (one mean over both heads, times two)
+        critic_loss = 2.0 * F.mse_loss(current_q, target_q.expand_as(current_q))
         loss = critic_loss
         actor_loss = None
         # Delayed policy updates
         if update_policy:
             # Compute actor loss -Q1(s, pi(s)) through a frozen Q1: its gradient reaches the actor only
-            q1_memory = None if encoded[2].memory is None else encoded[2].memory[:1].detach()
-            action = self.actor.policy(encoded[3].memory, state)
+            q1_memory = None if q_memory is None else q_memory[:1].detach()
+            action = self.actor.policy(pi_memory, state)
             actor_loss = -self.critic.q1(q1_memory, state, action, frozen=True).mean()
             loss = critic_loss + actor_loss
             self.actor_optimizer.zero_grad(set_to_none=True)
@@ -180,8 +223,10 @@ class TD3:
             # Update the frozen target models
             polyak_update(self._critic_params, self._critic_target_params, c.tau)
             polyak_update(self._actor_params, self._actor_target_params, c.tau)
-        return TrainStats(critic_loss.item(), float("nan") if actor_loss is None else actor_loss.item(),
-                          current_q[0].mean().item())
+        with torch.no_grad():
+            scalars = [critic_loss, current_q[0].mean()] + ([] if actor_loss is None else [actor_loss])
+            values = torch.stack(scalars).tolist()
+        return TrainStats(values[0], values[2] if actor_loss is not None else float("nan"), values[1])
 
     # ----------------------------------------------------------------------------------------------- checkpoints
     def state_dict(self) -> Dict[str, Any]:
@@ -211,26 +256,31 @@ class TD3:
     def load(self, path: str) -> Dict[str, Any]:
         """Restore from ``path``; return its ``extra`` dict.  A checkpoint of another agent or architecture
         raises :class:`CheckpointError`."""
-        payload = load_checkpoint(path)
+        return self.restore(load_checkpoint(path), path)
+
+    def restore(self, payload: Dict[str, Any], path: str) -> Dict[str, Any]:
+        """Like :meth:`load` for a payload already read with :func:`load_checkpoint` (``path`` for messages)."""
         check_compatible(payload, path, self.agent, self.config, self.state_dim, self.action_dim)
         try:
             self.load_state_dict(payload["learner"])
         except (KeyError, RuntimeError, ValueError) as exc:
-            raise CheckpointError("checkpoint %s: cannot restore the %s learner (%s)" % (path, self.agent, exc))
+            raise CheckpointError(
+                "checkpoint %s: cannot restore the %s learner (%s)" % (path, self.agent, exc)) from exc
         return payload.get("extra", {})
 
     @classmethod
-    def from_checkpoint(cls, path: str, agent: Optional[str] = None) -> "TD3":
+    def from_checkpoint(cls, path: str, agent: Optional[str] = None) -> TD3:
         """Build the learner a checkpoint describes (for deployment); ``agent`` is the expected agent name."""
         payload = load_checkpoint(path)
+        found = payload.get("agent")
+        if agent is not None and agent != found:
+            raise CheckpointError("checkpoint %s: expected agent '%s', found '%s'" % (path, agent, found))
         try:
             config = build_config(AgentConfig, payload["config"], source="%s: config" % path)
             learner = cls(config, int(payload["state_dim"]), int(payload["action_dim"]))
         except (KeyError, ValueError) as exc:
-            raise CheckpointError("checkpoint %s: invalid learner description (%s)" % (path, exc))
-        if agent is not None and agent != learner.agent:
-            raise CheckpointError("checkpoint %s: expected agent '%s', found '%s'" % (path, agent, learner.agent))
-        learner.load(path)
+            raise CheckpointError("checkpoint %s: invalid learner description (%s)" % (path, exc)) from exc
+        learner.restore(payload, path)
         return learner
 
 
@@ -242,7 +292,7 @@ def check_compatible(payload: Dict[str, Any], path: str, agent: str, config: Age
         raise CheckpointError("checkpoint %s: expected agent '%s', found '%s'" % (path, agent, found_agent))
     expected = config_to_dict(config)
     found = payload.get("config", {})
-    wrong = ["%s expected %r found %r" % (k, expected[k], found.get(k)) for k in ARCHITECTURE_KEYS
+    wrong = ["%s expected %r found %r" % (k, expected[k], found.get(k)) for k in ARCHITECTURE_KEYS[agent]
              if found.get(k) != expected[k]]
     if payload.get("state_dim") != state_dim or payload.get("action_dim") != action_dim:
         wrong.append("state/action size expected %d/%d found %s/%s" % (

@@ -1,0 +1,106 @@
+"""Run-directory files: ``log.csv``, ``config.yaml`` (both written atomically) and a one-line progress bar."""
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import sys
+import tempfile
+import time
+from typing import Any, Dict, Mapping, Optional, Sequence, TextIO
+
+import yaml
+
+WALL_TIME_COLUMNS = ("env_steps_per_s", "updates_per_s", "wall_time_s")
+"""Columns that depend on the machine's speed; everything else is reproducible from the seed."""
+LOG_COLUMNS = (
+    "epoch", "env_steps", "updates", "R_epoch", "success_rate", "collision_rate", "timeout_rate",
+    "eval_episode_length", "train_episodes", "train_success_rate", "mean_q", "critic_loss", "actor_loss",
+) + WALL_TIME_COLUMNS
+"""Columns of ``log.csv``, one row per epoch.  Rates are fractions of the evaluation episodes."""
+
+
+def write_text_atomic(text: str, path: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    handle, tmp = tempfile.mkstemp(prefix=".%s." % os.path.basename(path), suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(handle, "w") as stream:
+            stream.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def write_log_csv(rows: Sequence[Mapping[str, Any]], path: str) -> None:
+    """Rewrite the whole log (it is short) so that it always matches the checkpoint's rows exactly."""
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=LOG_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _format(row[k]) for k in LOG_COLUMNS})
+    write_text_atomic(buffer.getvalue(), path)
+
+
+def read_log_csv(path: str) -> list:
+    """Rows of a ``log.csv`` as dicts of strings."""
+    with open(path, newline="") as stream:
+        return list(csv.DictReader(stream))
+
+
+def write_config_yaml(config: Mapping[str, Any], path: str) -> None:
+    """The run's full configuration, one section per component."""
+    write_text_atomic(yaml.safe_dump(dict(config), sort_keys=False), path)
+
+
+def _format(value: Any) -> str:
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else repr(value)
+    return str(value)
+
+
+class ProgressBar:
+    """``[#####.....] epoch 3/100 step 12000/500000 success 0.45 R_epoch 12.30`` redrawn in place on stderr."""
+
+    def __init__(self, total_steps: int, enabled: bool = True, stream: Optional[TextIO] = None,
+                 width: int = 24, min_interval_s: float = 0.2) -> None:
+        self.total_steps = max(1, total_steps)
+        self.enabled = enabled
+        self.stream = stream if stream is not None else sys.stderr
+        self.width = width
+        self.min_interval_s = min_interval_s
+        self._last = 0.0
+        self._length = 0
+
+    def update(self, epoch: int, epochs: int, step: int, success: float, r_epoch: float,
+               force: bool = False) -> None:
+        """Redraw (at most every ``min_interval_s`` unless ``force``); nan values print as '-'."""
+        now = time.monotonic()
+        if not self.enabled or (not force and now - self._last < self.min_interval_s):
+            return
+        self._last = now
+        filled = int(self.width * min(1.0, step / self.total_steps))
+        line = "[%s%s] epoch %d/%d step %d/%d success %s R_epoch %s" % (
+            "#" * filled, "." * (self.width - filled), epoch, epochs, step, self.total_steps,
+            "-" if math.isnan(success) else "%.2f" % success, "-" if math.isnan(r_epoch) else "%.2f" % r_epoch)
+        self.stream.write("\r" + line + " " * max(0, self._length - len(line)))
+        self.stream.flush()
+        self._length = len(line)
+
+    def close(self) -> None:
+        if self.enabled and self._length:
+            self.stream.write("\n")
+            self.stream.flush()
+        self._length = 0
+
+
+def rates(outcomes: Sequence[str]) -> Dict[str, float]:
+    """Fractions of 'goal', 'collision' and 'timeout' among episode outcomes (nan if there are none)."""
+    n = len(outcomes)
+    def frac(name: str) -> float:
+        return sum(o == name for o in outcomes) / n if n else float("nan")
+    return {"success_rate": frac("goal"), "collision_rate": frac("collision"), "timeout_rate": frac("timeout")}

@@ -1,0 +1,119 @@
+"""The training loop on a toy env: determinism, exact resume, run-directory files, a learning smoke test."""
+from __future__ import annotations
+
+import io
+import math
+import os
+
+import numpy as np
+import pytest
+import torch
+import yaml
+
+from drl_nav.agents import TD3, AgentConfig, HistoryPolicy, Trainer, TrainerConfig, evaluate, train
+from drl_nav.agents.checkpoint import CheckpointError
+from drl_nav.agents.runlog import LOG_COLUMNS, WALL_TIME_COLUMNS, ProgressBar, read_log_csv
+from drl_nav.agents.toy_env import PointGoalEnv
+
+SMALL = dict(hidden_sizes=(32, 32), gru_hidden=16, attention_size=8, history_length=4, batch_size=16)
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread():
+    """Tiny tensors: a second thread only adds synchronisation (and stalls on a busy machine)."""
+    previous = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(previous)
+
+
+def make_env() -> PointGoalEnv:
+    return PointGoalEnv(max_steps=40)
+
+
+def configs(agent: str = "gru_attention_td3", epochs: int = 1, steps: int = 1000, **trainer):
+    agent_config = AgentConfig(agent=agent, start_steps=200, buffer_size=5000, **SMALL)
+    trainer_config = TrainerConfig(epochs=epochs, steps_per_epoch=steps, eval_episodes=2, progress=False, **trainer)
+    return agent_config, trainer_config
+
+
+def test_same_seed_gives_identical_transitions_and_losses(tmp_path):
+    runs = []
+    for name in ("a", "b"):
+        trainer = Trainer(*configs(), make_env, str(tmp_path / name))
+        trainer.run()
+        runs.append(trainer)
+    first, second = runs
+    state_a, state_b = first.replay.state_dict(), second.replay.state_dict()
+    assert state_a["total_added"] == 1000
+    for key in ("obs", "action", "reward", "next_obs", "terminated", "truncated", "episode_step"):
+        np.testing.assert_array_equal(state_a[key], state_b[key])
+    assert len(first.epoch_updates) == 801
+    np.testing.assert_array_equal(np.array(first.epoch_updates), np.array(second.epoch_updates))
+    other = Trainer(*configs(steps=300, seed=1), make_env, str(tmp_path / "c"))
+    other.run()
+    assert not np.array_equal(other.replay.state_dict()["action"], state_a["action"][:300])
+
+
+def strip_wall_time(rows):
+    return [{k: v for k, v in row.items() if k not in WALL_TIME_COLUMNS} for row in rows]
+
+
+@pytest.mark.parametrize("agent", ["td3", "gru_attention_td3"])
+def test_resumed_run_equals_uninterrupted_run(tmp_path, agent):
+    full = train(*configs(agent, epochs=3, steps=250), make_env, str(tmp_path / "full"))
+    run_dir = str(tmp_path / "resumed")
+    train(*configs(agent, epochs=2, steps=250), make_env, run_dir)
+    resumed = train(*configs(agent, epochs=3, steps=250), make_env, run_dir, resume=True)
+    assert strip_wall_time(read_log_csv(os.path.join(run_dir, "log.csv"))) == strip_wall_time(
+        read_log_csv(os.path.join(str(tmp_path / "full"), "log.csv")))
+    assert len(resumed.rows) == 3
+    for a, b in zip(full.learner.state_dict()["critic"].values(), resumed.learner.state_dict()["critic"].values()):
+        assert torch.equal(a, b)
+    for a, b in zip(full.learner.actor.parameters(), resumed.learner.actor.parameters()):
+        assert torch.equal(a, b)
+    np.testing.assert_array_equal(full.replay.state_dict()["obs"], resumed.replay.state_dict()["obs"])
+
+
+def test_resume_refuses_changed_hyperparameters(tmp_path):
+    run_dir = str(tmp_path / "run")
+    train(*configs("td3", epochs=1, steps=250), make_env, run_dir)
+    agent_config, trainer_config = configs("td3", epochs=2, steps=300)
+    with pytest.raises(CheckpointError, match="trainer.steps_per_epoch expected 300 found 250"):
+        train(agent_config, trainer_config, make_env, run_dir, resume=True)
+
+
+def test_run_directory_holds_config_log_and_checkpoints(tmp_path):
+    run_dir = str(tmp_path / "run")
+    result = train(*configs("td3", epochs=2, steps=300), make_env, run_dir, extra_config={"env": {"k": 1}})
+    with open(os.path.join(run_dir, "config.yaml")) as stream:
+        config = yaml.safe_load(stream)
+    assert config["agent"]["agent"] == "td3" and config["trainer"]["steps_per_epoch"] == 300
+    assert config["agent"]["hidden_sizes"] == [32, 32] and config["env"] == {"k": 1}
+    rows = read_log_csv(os.path.join(run_dir, "log.csv"))
+    assert [r["epoch"] for r in rows] == ["1", "2"] and list(rows[0]) == list(LOG_COLUMNS)
+    assert rows[1]["env_steps"] == "600" and int(rows[1]["updates"]) == 401
+    for row in result.rows:
+        assert math.isclose(row["success_rate"] + row["collision_rate"] + row["timeout_rate"], 1.0)
+    assert sorted(os.listdir(os.path.join(run_dir, "checkpoints"))) == ["best.pt", "last.pt"]
+
+
+def test_progress_bar_redraws_one_line():
+    stream = io.StringIO()
+    bar = ProgressBar(1000, stream=stream, min_interval_s=0.0)
+    bar.update(1, 2, 500, 0.25, float("nan"))
+    bar.update(2, 2, 1000, 0.5, 3.0)
+    bar.close()
+    text = stream.getvalue()
+    assert text.count("\r") == 2 and text.endswith("\n") and "\n" not in text[:-1]
+    assert "epoch 2/2 step 1000/1000 success 0.50 R_epoch 3.00" in text and "R_epoch -" in text
+
+
+def test_learning_smoke_on_the_toy_env(tmp_path):
+    agent_config = AgentConfig(agent="td3", start_steps=500, batch_size=64, hidden_sizes=(64, 64))
+    trainer_config = TrainerConfig(epochs=4, steps_per_epoch=1000, eval_episodes=10, progress=False)
+    untrained = evaluate(HistoryPolicy(TD3(agent_config, seed=trainer_config.seed)), make_env(),
+                         trainer_config.eval_episodes, trainer_config.eval_seed)
+    rows = train(agent_config, trainer_config, make_env, str(tmp_path / "run")).rows
+    assert rows[-1]["success_rate"] >= 0.6 > untrained.rates()["success_rate"]
+    assert rows[-1]["R_epoch"] > untrained.mean_return + 5.0
