@@ -97,5 +97,8 @@ class TrainerConfig:
     """torch.set_num_threads for the run (small networks: 1 thread avoids synchronisation overhead)."""
     progress: bool = True
     """Draw a one-line progress bar on stderr."""
+    progress_shaping: float = 5.0
+    """k of the training-only potential-based shaping term k * (d - gamma * d') (d: goal distance, m); 0 = off.
+    Policy-invariant (Ng et al. 1999); every reported return (R_epoch, R_ep) is the paper's reward."""
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""

@@ -49,7 +49,7 @@ class PointGoalEnv:
         self.goal = start + distance * np.array([math.cos(bearing), math.sin(bearing)])
         self.pose = np.array([start[0], start[1], bearing + self._rng.uniform(-math.pi / 3, math.pi / 3)])
         self.steps, self.v, self.omega = 0, 0.0, 0.0
-        return self._observe(), {"outcome": "running"}
+        return self._observe(), {"outcome": "running", "distance_to_goal": self._goal_distance()}
 
     def step(self, action: np.ndarray) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
@@ -69,7 +69,7 @@ class PointGoalEnv:
         truncated = not terminated and self.steps >= self.max_steps
         if truncated:
             outcome = "timeout"
-        return self._observe(), float(reward), terminated, truncated, {"outcome": outcome}
+        return self._observe(), float(reward), terminated, truncated, {"outcome": outcome, "distance_to_goal": distance}
 
     def _goal_distance(self) -> float:
         return float(np.hypot(*(self.goal - self.pose[:2])))

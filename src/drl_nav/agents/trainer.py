@@ -29,6 +29,7 @@ from drl_nav.agents.rollout import evaluate
 from drl_nav.agents.runlog import ProgressBar, rates, write_config_yaml, write_log_csv
 from drl_nav.agents.td3 import TD3, Batch, TrainStats
 from drl_nav.config import config_to_dict
+from drl_nav.env.shaping import ProgressShaping
 
 RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads")
 """Trainer fields that may differ between a run and its resumption."""
@@ -53,7 +54,10 @@ class Trainer:
         self.agent_config, self.config = agent_config, trainer_config
         self.run_dir = run_dir
         self.checkpoint_dir = os.path.join(run_dir, "checkpoints")
+        # Training sees the shaped reward (if any); evaluation always the env's own, the paper's.
         self.env, self.eval_env = make_env(), make_env()
+        if trainer_config.progress_shaping:
+            self.env = ProgressShaping(self.env, trainer_config.progress_shaping, agent_config.gamma)
         self.learner = TD3(agent_config, state_dim, action_dim, seed=trainer_config.seed)
         self.policy = HistoryPolicy(self.learner)
         self.replay = SequenceReplayBuffer(agent_config.buffer_size, state_dim, action_dim)
