@@ -77,6 +77,17 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_train(args: argparse.Namespace) -> int:
+    from .agents.bench import bench_train, format_results
+
+    results = bench_train(seconds=args.seconds)
+    if args.json:
+        print(json.dumps(results, indent=2, sort_keys=True))
+    else:
+        print(format_results(results))
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from .ros.world_demo import print_figures, run_world_demo
 
@@ -111,6 +122,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--seconds", type=float, default=3.0, help="measuring time, s")
     sim.add_argument("--json", action="store_true", help="print JSON")
     sim.set_defaults(func=cmd_bench_sim)
+    tr = bench.add_parser("train", help="gradient updates/s and actor inference latency per agent")
+    tr.add_argument("--seconds", type=float, default=3.0, help="measuring time per learner, s")
+    tr.add_argument("--json", action="store_true", help="print JSON")
+    tr.set_defaults(func=cmd_bench_train)
     ros = bench.add_parser("ros", help="control steps per second through a real roscore (lockstep)")
     ros.add_argument("--steps", type=int, default=2000, help="control steps to run (default 2000)")
     ros.add_argument("--world", default="train", help="world (default train)")

@@ -34,7 +34,8 @@ def load_recipe(config_path: Optional[str]) -> Dict[str, Dict[str, Any]]:
     data = read_yaml(config_path)
     for key in data:
         if key not in CONFIG_SECTIONS:
-            raise ValueError("%s: unknown section '%s'; valid sections: %s" % (config_path, key, ", ".join(CONFIG_SECTIONS)))
+            raise ValueError("%s: unknown section '%s'; valid sections: %s"
+                             % (config_path, key, ", ".join(CONFIG_SECTIONS)))
     return data
 
 

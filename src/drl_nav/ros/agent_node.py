@@ -36,6 +36,18 @@ class AgentNodeConfig:
     """Safety cap on the commanded linear speed, m/s (below the env's v_max on a real robot)."""
     env: Dict[str, Any] = field(default_factory=dict)
     """drl_nav.env.EnvConfig overrides; must match the gazebo_env node's (v_max, omega_max)."""
+    seed: int = 0
+    """Train mode: seed of the networks, exploration and replay sampling."""
+    epochs: int = 10
+    """Train mode: epochs to train; the node shuts down after the last one."""
+    epoch_steps: int = 5000
+    """Train mode: env steps per epoch."""
+    eval_episodes: int = 10
+    """Train mode: noise-free episodes after each epoch; their mean return is R_epoch."""
+    out: str = "train_output"
+    """Train mode: run directory (log.csv, config.yaml, checkpoints/)."""
+    agent_config: Dict[str, Any] = field(default_factory=dict)
+    """Train mode: drl_nav.agents.AgentConfig overrides (the agent name comes from ~agent)."""
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
