@@ -22,5 +22,8 @@
     <param name="sim/laser/dropout" value="$(arg dropout)"/>
   </node>
 
+  <!-- The P3-DX-like model for rviz's RobotModel display; all its links are frames the world node broadcasts. -->
+  <param name="robot_description" textfile="$(find drl_nav)/urdf/p3dx.urdf"/>
+
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drl_nav)/rviz/drl_nav.rviz"/>
 </launch>

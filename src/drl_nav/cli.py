@@ -88,12 +88,31 @@ def cmd_bench_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def shipped_models() -> List[str]:
+    """The trained policies shipped in ``models/<agent>/`` (those present), in the paper's order."""
+    import os
+
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "models")
+    names = ("td3", "gru_td3", "gru_attention_td3")
+    return [os.path.normpath(os.path.join(root, n)) for n in names
+            if os.path.isfile(os.path.join(root, n, "checkpoints", "best.pt"))]
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
+    import os
+
+    from .eval.evaluate import evaluate
     from .ros.world_demo import print_figures, run_world_demo
 
-    figures = run_world_demo(args.out, world=args.world, seconds=args.seconds)
-    print_figures(figures)
-    print("Demo output: %s" % args.out)
+    out = os.path.abspath(args.out)
+    print("== 1. The world node over real ROS (headless roslaunch) ==")
+    print_figures(run_world_demo(os.path.join(out, "ros"), world=args.world, seconds=args.seconds))
+    models = shipped_models()
+    print("\n== 2. The paper's test protocol: %s and the DWA baseline ==" % (
+        ", ".join(os.path.basename(m) for m in models) or "no shipped models yet"))
+    evaluate(models + ["dwa"], worlds="test1,test2,test3", record_bags=True, out=os.path.join(out, "eval"),
+             progress=False, noise_sweep_episodes=args.noise_sweep)
+    print("\nDemo output (report.md, figures, rosbags): %s" % out)
     return 0
 
 
@@ -164,6 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="demo_output", help="output directory (default: demo_output)")
     demo.add_argument("--world", default="train", help="world to run (default: train)")
     demo.add_argument("--seconds", type=float, default=4.0, help="wall seconds to drive (default: 4)")
+    demo.add_argument("--noise-sweep", type=int, default=0, metavar="N",
+                      help="also run the noise study with N test1 episodes per setting (default: off)")
     demo.set_defaults(func=cmd_demo)
     return parser
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import sys
+import time
 from dataclasses import dataclass, field
 from typing import Any, Dict
 
@@ -34,6 +35,9 @@ class AgentNodeConfig:
     """Shut the node down (ending a launch where it is required) after this many episodes; 0 = never."""
     max_speed: float = 1.0
     """Safety cap on the commanded linear speed, m/s (below the env's v_max on a real robot)."""
+    stop_at_episode_end: bool = False
+    """Publish a zero Twist when an episode ends (on for a real robot whose driver keeps the last command;
+    off in simulation, where a lockstep world would take one more step)."""
     env: Dict[str, Any] = field(default_factory=dict)
     """drl_nav.env.EnvConfig overrides; must match the gazebo_env node's (v_max, omega_max)."""
     seed: int = 0
@@ -52,6 +56,17 @@ class AgentNodeConfig:
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
+
+
+def wait_for_subscriber(publisher: rospy.Publisher) -> None:
+    """Block (wall clock: sim time stands still in lockstep) until the world listens to our commands.
+
+    In lockstep the world moves only on a command, and the latched step 0 arrives as soon as nav_state
+    is subscribed; a first command sent before the world is connected would be lost and stall the run.
+    """
+    while publisher.get_num_connections() == 0 and not rospy.is_shutdown():
+        rospy.loginfo_throttle(5.0, "agent_node: waiting for a subscriber of %s" % publisher.resolved_name)
+        time.sleep(0.05)
 
 
 def resolve_checkpoint(model: str) -> str:
@@ -78,20 +93,29 @@ class AgentNode:
         self.env_config = env_config
         self._episode = None
         self._episodes_done = 0
+        from drl_nav.msg import EpisodeResult
+
         self.cmd_pub = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
         self.attention_pub = rospy.Publisher("attention", Float32MultiArray, queue_size=1)
+        wait_for_subscriber(self.cmd_pub)
+        # Episodes are counted from EpisodeResult: a NavState may be dropped (queue of 1), a result is not.
+        self.result_sub = rospy.Subscriber("r1/episode_result", EpisodeResult, self._on_result, queue_size=10)
         self.state_sub = rospy.Subscriber("r1/nav_state", NavState, self._on_state, queue_size=1, tcp_nodelay=True)
+
+    def _on_result(self, msg) -> None:
+        self._episodes_done += 1
+        rospy.loginfo("agent_node: episode %d ended: %s after %d steps" % (msg.episode, msg.outcome, msg.steps))
+        if self.config.episodes and self._episodes_done >= self.config.episodes:
+            self.cmd_pub.publish(Twist())
+            rospy.signal_shutdown("%d episodes done" % self._episodes_done)
 
     def _on_state(self, msg) -> None:
         if msg.episode != self._episode or msg.step == 0:
             self._episode = msg.episode
             self.policy.reset()  # a new episode: forget the history
         if msg.terminated or msg.truncated:
-            self._episodes_done += 1
-            rospy.loginfo("agent_node: episode %d ended: %s after %d steps" % (msg.episode, msg.outcome, msg.step))
-            if self.config.episodes and self._episodes_done >= self.config.episodes:
+            if self.config.stop_at_episode_end:
                 self.cmd_pub.publish(Twist())
-                rospy.signal_shutdown("%d episodes done" % self._episodes_done)
             return
         action = self.policy.act(np.asarray(msg.state, dtype=np.float32))
         command = action_to_velocity(action, self.env_config)

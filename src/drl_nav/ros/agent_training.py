@@ -12,6 +12,7 @@ from ..agents.online import OnlineTrainer
 from ..config import build_config, config_to_dict
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
+from .agent_node import wait_for_subscriber
 
 
 def run_training_node(config, env_config: EnvConfig) -> None:
@@ -30,6 +31,7 @@ def run_training_node(config, env_config: EnvConfig) -> None:
                             build_config(TrainerConfig, trainer_values, source="~trainer"), out,
                             extra_config={"trained_over": "ros", "env": config_to_dict(env_config)})
     cmd = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
+    wait_for_subscriber(cmd)
     state = {"episode": None, "epochs_logged": 0}
 
     def on_state(msg) -> None:

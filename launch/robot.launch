@@ -1,0 +1,58 @@
+<?xml version="1.0"?>
+<!-- gazebo_env + a trained agent on a real differential-drive robot with a 2D laser (a Pioneer 3-DX under
+     RosAria or p2os, or any base): no world node, no contact sensor, no resets. Each goal from rviz's
+     "2D Nav Goal" (move_base_simple/goal, map frame) starts an episode toward it; a laser range under
+     laser_collision_range ends it as a collision, and the robot stops until the next goal.
+     The robot's driver and laser node run beside this launch (on the robot, with ROS_MASTER_URI / ROS_IP
+     set as in docs/ros_usage.md). Odometry is taken as the map-frame pose: start each run where the
+     odometry frame should be, or feed a localised odometry. -->
+<launch>
+  <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3."/>
+  <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
+  <arg name="scan" default="/scan" doc="The robot's sensor_msgs/LaserScan topic (a 180 degree front scan, as the simulator's)."/>
+  <arg name="odom" default="/odom" doc="The robot's nav_msgs/Odometry topic (e.g. /RosAria/pose for RosAria)."/>
+  <arg name="cmd_vel" default="/cmd_vel" doc="The robot's geometry_msgs/Twist command topic (e.g. /RosAria/cmd_vel)."/>
+  <arg name="max_speed" default="0.3" doc="Safety cap on the commanded linear speed, m/s (the policy asks for up to 1 m/s)."/>
+  <arg name="laser_collision_range" default="0.3" doc="A laser range below this ends the episode as a collision, m (from the laser, so include the body)."/>
+  <arg name="sector_fov_deg" default="180.0" doc="Front field of view binned into the state's 20 sectors, degrees (the paper's 180; a wider laser is cut to it)."/>
+  <arg name="sync_tolerance" default="0.05" doc="s; scan and odometry stamps this close are paired into one observation."/>
+  <arg name="map_frame" default="odom" doc="Frame of goals, path and markers: the odometry's frame, unless a localisation provides map."/>
+  <arg name="use_sim_time" default="false" doc="true only when the 'robot' is a simulator publishing /clock."/>
+  <arg name="urdf" default="true" doc="Load the P3-DX-like model (urdf/p3dx.urdf) as robot_description; false when the robot's own launch loads one."/>
+  <arg name="rviz" default="false" doc="Open rviz here (set its Fixed Frame to map_frame); usually it runs on the operator's machine."/>
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <param if="$(arg urdf)" name="robot_description" textfile="$(find drl_nav)/urdf/p3dx.urdf"/>
+
+  <node pkg="drl_nav" type="gazebo_env" name="gazebo_env" output="screen" required="true">
+    <rosparam command="load" file="$(find drl_nav)/config/env.yaml"/>
+    <param name="auto_reset" value="false"/>
+    <param name="use_contact" value="false"/>
+    <param name="sync_tolerance" value="$(arg sync_tolerance)"/>
+    <param name="map_frame" value="$(arg map_frame)"/>
+    <param name="env/laser_collision_range" value="$(arg laser_collision_range)"/>
+    <param name="env/sector_fov_deg" value="$(arg sector_fov_deg)"/>
+    <remap from="scan" to="$(arg scan)"/>
+    <remap from="odom" to="$(arg odom)"/>
+    <remap from="nav_state" to="r1/nav_state"/>
+    <remap from="episode_result" to="r1/episode_result"/>
+    <remap from="goal_marker" to="r1/goal_marker"/>
+    <remap from="path" to="r1/path"/>
+    <remap from="status_marker" to="r1/status_marker"/>
+  </node>
+
+  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true">
+    <rosparam command="load" file="$(find drl_nav)/config/agent.yaml"/>
+    <param name="mode" value="test"/>
+    <param name="agent" value="$(arg agent)"/>
+    <param name="model" value="$(arg model)"/>
+    <param name="max_speed" value="$(arg max_speed)"/>
+    <param name="stop_at_episode_end" value="true"/>
+    <remap from="r1/cmd_vel" to="$(arg cmd_vel)"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drl_nav)/rviz/drl_nav.rviz -f $(arg map_frame)">
+    <remap from="scan" to="$(arg scan)"/>
+    <remap from="odom" to="$(arg odom)"/>
+  </node>
+</launch>

@@ -1,0 +1,48 @@
+<?xml version="1.0"?>
+<!-- Run a trained agent in a world: world node + gazebo_env + agent_node (test mode, no exploration noise).
+     Realtime by default, so a person can watch (rviz:=true). After `episodes` episodes the agent node ends
+     the launch. gazebo_env prints one line per episode ("gazebo_env: episode 3: goal after 212 steps,
+     return ..."); every finished episode is also a drl_nav/EpisodeResult on r1/episode_result.
+     Relative names throughout: include it inside <group ns="..."> to run several side by side
+     (docs/ros_usage.md says what else they must not share: /clock, /tf). -->
+<launch>
+  <arg name="world" default="test1" doc="test1, test2, test3 (or train), or a path to a world YAML."/>
+  <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused)."/>
+  <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
+  <arg name="episodes" default="10" doc="Episodes to run, then the launch ends; 0 = run until Ctrl-C."/>
+  <arg name="mode" default="realtime" doc="realtime: the world ticks on a timer (watchable); lockstep: each command advances one control period (fast)."/>
+  <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as possible."/>
+  <arg name="seed" default="0" doc="Seed of the first episode; later ones continue the world's RNG stream."/>
+  <arg name="max_steps" default="0" doc="Episode step limit (agent actions); 0 = the world's scenario.max_steps."/>
+  <arg name="noise_std" default="0.0" doc="Laser range noise standard deviation, m."/>
+  <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>
+  <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config (map, scan, robot, path, goal, v and omega)."/>
+  <arg name="record" default="false" doc="Record the run with rosbag record into bag_dir."/>
+  <arg name="bag_dir" default="drl_nav_bags" doc="Folder of the bags of record:=true, created if missing; a relative path is relative to ROS_HOME (~/.ros by default)."/>
+
+  <include file="$(find drl_nav)/launch/env.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="max_episodes" value="$(arg episodes)"/>
+    <arg name="max_steps" value="$(arg max_steps)"/>
+    <arg name="noise_std" value="$(arg noise_std)"/>
+    <arg name="dropout" value="$(arg dropout)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="required" value="true"/>
+  </include>
+
+  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true">
+    <rosparam command="load" file="$(find drl_nav)/config/agent.yaml"/>
+    <param name="mode" value="test"/>
+    <param name="agent" value="$(arg agent)"/>
+    <param name="model" value="$(arg model)"/>
+    <param name="episodes" value="$(arg episodes)"/>
+  </node>
+
+  <!-- Relative topics, so a namespaced run records its own; bag names: <agent>_<date>.bag. -->
+  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" output="screen"
+        args="-o $(arg bag_dir)/$(arg agent) scan odom r1/cmd_vel /tf /tf_static r1/nav_state r1/episode_result goal map /clock"
+        launch-prefix="bash -c 'mkdir -p &quot;$(arg bag_dir)&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"/>
+</launch>

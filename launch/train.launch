@@ -1,0 +1,31 @@
+<?xml version="1.0"?>
+<!-- Train an agent online over ROS: world node (lockstep, so training runs as fast as the CPU allows and
+     is reproducible) + gazebo_env + agent_node in train mode (exploration, replay buffer, TD3 updates,
+     evaluation each epoch). The run directory `out` receives its config, logs and checkpoints; the launch
+     ends when training does. Relative names throughout: include it inside <group ns="..."> to train
+     several seeds side by side (docs/ros_usage.md: /clock and /tf must be remapped per group). -->
+<launch>
+  <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3."/>
+  <arg name="seed" default="0" doc="Seed of the agent (weights, exploration, replay) and of the world's first episode."/>
+  <arg name="epochs" default="" doc="Training epochs; empty = agent_node's default (~epochs)."/>
+  <arg name="out" default="drl_nav_runs/$(arg agent)_seed$(arg seed)" doc="Run directory (config, logs, checkpoints/best.pt); a relative path is relative to ROS_HOME (~/.ros by default)."/>
+  <arg name="world" default="train" doc="The training world (train) or a path to a world YAML."/>
+  <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config (slows training down)."/>
+
+  <include file="$(find drl_nav)/launch/env.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="mode" value="lockstep"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="required" value="true"/>
+  </include>
+
+  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true">
+    <rosparam command="load" file="$(find drl_nav)/config/agent.yaml"/>
+    <param name="mode" value="train"/>
+    <param name="agent" value="$(arg agent)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param if="$(eval arg('epochs') != '')" name="epochs" value="$(arg epochs)"/>
+    <param name="out" value="$(arg out)"/>
+  </node>
+</launch>

@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""Copy a finished training run into models/<agent>/ with a MANIFEST that pins how it was made.
+
+    tools/ship_model.py RUN_DIR --command "python -m drl_nav train ..."
+
+The MANIFEST records the train command, seed, commit and wall time from the run's own
+files, and two success rates measured here with fixed seeds: 20 noise-free episodes in the
+training world (seeds 30000..30019) and 20 in test1 (seeds 20000..20019, the evaluation
+protocol's first 20).  test/unit/test_shipped_models.py re-measures the test1 figure, so a
+model that no longer matches the code is caught.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+
+import torch
+import yaml
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
+
+from drl_nav.agents.policy import HistoryPolicy  # noqa: E402
+from drl_nav.agents.rollout import evaluate  # noqa: E402
+from drl_nav.agents.runlog import read_log_csv  # noqa: E402
+from drl_nav.env import NavEnv  # noqa: E402
+
+TRAIN_SEED, TEST1_SEED, EPISODES = 30000, 20000, 20
+
+
+def success_rate(checkpoint: str, world: str, seed: int, episodes: int = EPISODES) -> float:
+    torch.set_num_threads(1)
+    policy = HistoryPolicy.from_checkpoint(checkpoint)
+    return evaluate(policy, NavEnv.from_world(world, seed=seed), episodes, seed).rates()["success_rate"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir")
+    parser.add_argument("--command", required=True, help="the exact train command that produced the run")
+    parser.add_argument("--models", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "models"))
+    args = parser.parse_args()
+    with open(os.path.join(args.run_dir, "config.yaml")) as handle:
+        config = yaml.safe_load(handle)
+    agent = config["agent"]["agent"]
+    rows = read_log_csv(os.path.join(args.run_dir, "log.csv"))
+    best = max(rows, key=lambda r: float(r["R_epoch"]))
+    target = os.path.normpath(os.path.join(args.models, agent))
+    os.makedirs(os.path.join(target, "checkpoints"), exist_ok=True)
+    checkpoint = os.path.join(target, "checkpoints", "best.pt")
+    shutil.copyfile(os.path.join(args.run_dir, "checkpoints", "best.pt"), checkpoint)
+    for name in ("config.yaml", "log.csv"):
+        shutil.copyfile(os.path.join(args.run_dir, name), os.path.join(target, name))
+    manifest = {
+        "agent": agent,
+        "train_command": args.command,
+        "seed": config["trainer"]["seed"],
+        "commit": config.get("commit", "unknown"),
+        "epochs": len(rows),
+        "env_steps": int(float(rows[-1]["env_steps"])),
+        "wall_time_s": round(float(rows[-1]["wall_time_s"]), 1),
+        "best_epoch": int(float(best["epoch"])),
+        "best_R_epoch": round(float(best["R_epoch"]), 2),
+        "train_success_20": success_rate(checkpoint, "train", TRAIN_SEED),
+        "train_success_seeds": "%d..%d" % (TRAIN_SEED, TRAIN_SEED + EPISODES - 1),
+        "test1_success_20": success_rate(checkpoint, "test1", TEST1_SEED),
+        "test1_success_seeds": "%d..%d" % (TEST1_SEED, TEST1_SEED + EPISODES - 1),
+    }
+    with open(os.path.join(target, "MANIFEST"), "w") as handle:
+        yaml.safe_dump(manifest, handle, sort_keys=False)
+    print(yaml.safe_dump(manifest, sort_keys=False))
+
+
+if __name__ == "__main__":
+    main()
