@@ -9,6 +9,8 @@
   <arg name="seed" default="0" doc="Seed of the agent (weights, exploration, replay) and of the world's first episode."/>
   <arg name="epochs" default="" doc="Training epochs; empty = agent_node's default (~epochs)."/>
   <arg name="out" default="drl_nav_runs/$(arg agent)_seed$(arg seed)" doc="Run directory (config, logs, checkpoints/best.pt); a relative path is relative to ROS_HOME (~/.ros by default)."/>
+  <arg name="epoch_steps" default="" doc="Env steps per epoch; empty = agent_node's default (~epoch_steps)."/>
+  <arg name="eval_episodes" default="" doc="Noise-free episodes after each epoch (R_epoch); empty = agent_node's default."/>
   <arg name="world" default="train" doc="The training world (train) or a path to a world YAML."/>
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config (slows training down)."/>
 
@@ -26,6 +28,8 @@
     <param name="agent" value="$(arg agent)"/>
     <param name="seed" value="$(arg seed)"/>
     <param if="$(eval arg('epochs') != '')" name="epochs" value="$(arg epochs)"/>
+    <param if="$(eval arg('epoch_steps') != '')" name="epoch_steps" value="$(arg epoch_steps)"/>
+    <param if="$(eval arg('eval_episodes') != '')" name="eval_episodes" value="$(arg eval_episodes)"/>
     <param name="out" value="$(arg out)"/>
   </node>
 </launch>
