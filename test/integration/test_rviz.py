@@ -1,6 +1,6 @@
 """rviz as a person sees it: test.launch rviz:=true on test2 under Xvfb, a screenshot, its colours counted.
 
-The screenshot is kept as test/artifacts/rviz_test2.png (and /tmp/drl_nav_rviz_test2.png). The colours
+The screenshot is kept as test/artifacts/rviz_test2.png (git-ignored; docs/images/ has a copy). The colours
 are the ones chosen in rviz/drl_nav.rviz (scan cyan, path magenta, goal arrow red) and by gazebo_env's
 markers (goal-tolerance disc green, status text white); the map is light grey with near-black obstacles.
 """
@@ -21,7 +21,6 @@ from ros_fixtures import REPO_ROOT
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 PROBE = str(REPO_ROOT / "test" / "integration" / "probes" / "launch_probe.py")
 ARTIFACT = REPO_ROOT / "test" / "artifacts" / "rviz_test2.png"
-TMP_COPY = "/tmp/drl_nav_rviz_test2.png"
 SCREEN = (1280, 800)
 #: Global Options / Background Color of rviz/drl_nav.rviz: marks the 3D view in the screenshot.
 BACKGROUND = (30, 32, 40)
@@ -75,7 +74,6 @@ def test_rviz_shows_map_scan_robot_path_and_goal(roscore, xvfb, tmp_path):
     subprocess.run(["import", "-display", xvfb, "-window", "root", str(shot)], check=True, timeout=30)
     ARTIFACT.parent.mkdir(exist_ok=True)
     shutil.copyfile(str(shot), str(ARTIFACT))
-    shutil.copyfile(str(shot), TMP_COPY)
     assert launch.is_running(), launch.output()[-3000:]
     publishers, subscribers, _ = roscore.master.getSystemState()
     subscribed = {topic for topic, nodes in subscribers if "/rviz" in nodes}

@@ -98,7 +98,7 @@ def status_marker_msg(data: NavStateData, frame_id: str) -> Marker:
     marker.pose.position.y = data.pose.y
     marker.pose.position.z = 0.6
     marker.pose.orientation.w = 1.0
-    marker.scale.z = 0.25
+    marker.scale.z = 0.5  # m: readable in the 20 m overview
     marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
     marker.text = "ep %d step %d  v %.2f m/s  w %+.2f rad/s  r %+.2f  %s" % (
         data.episode, data.step, data.twist.v, data.twist.omega, data.reward, data.outcome)
