@@ -98,6 +98,15 @@ def shipped_models() -> List[str]:
             if os.path.isfile(os.path.join(root, n, "checkpoints", "best.pt"))]
 
 
+def cmd_experiment(args: argparse.Namespace) -> int:
+    from .experiment import run_experiment
+
+    run_experiment([a for a in args.agents.split(",") if a], [int(s) for s in args.seeds.split(",") if s],
+                   args.out, worlds=args.world, epochs=args.epochs, epoch_steps=args.epoch_steps,
+                   config_path=args.config, episodes=args.episodes)
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     import os
 
@@ -178,6 +187,17 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--no-progress", action="store_true", help="no progress output")
     ev.add_argument("--out", required=True, help="output directory")
     ev.set_defaults(func=cmd_evaluate)
+
+    ex = sub.add_parser("experiment", help="train and evaluate every agent over several seeds: mean ± sd")
+    ex.add_argument("--agents", default="td3,gru_td3,gru_attention_td3", help="comma-separated agents")
+    ex.add_argument("--seeds", default="0,1,2", help="comma-separated seeds")
+    ex.add_argument("--world", default="test1,test2,test3", help="evaluation worlds")
+    ex.add_argument("--epochs", type=int, default=None, help="epochs per run (default: the recipe's)")
+    ex.add_argument("--epoch-steps", type=int, default=None, help="env steps per epoch (default: the recipe's)")
+    ex.add_argument("--episodes", type=int, default=None, help="evaluation episodes per world (default: protocol)")
+    ex.add_argument("--config", default=None, help="recipe YAML, as for train")
+    ex.add_argument("--out", required=True, help="experiment directory (runs resume if present)")
+    ex.set_defaults(func=cmd_experiment)
 
     demo = sub.add_parser("demo", help="the most complete thing drl_nav does so far, over real ROS")
     demo.add_argument("--out", default="demo_output", help="output directory (default: demo_output)")

@@ -1,0 +1,78 @@
+"""``python -m drl_nav experiment``: every agent x every seed, trained and evaluated, reported as mean ± sd.
+
+    DIR/runs/<agent>/seed_<S>/        one training run each (``python -m drl_nav train``)
+    DIR/eval/seed_<S>/                the evaluation of that seed's agents (``python -m drl_nav evaluate``)
+    DIR/experiment.json, .md          per agent and world: mean and sd over seeds of each metric
+"""
+from __future__ import annotations
+
+import json
+import os
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from .eval.evaluate import evaluate
+from .training import train_from_cli
+
+SUMMARY_METRICS = ("success_rate", "collision_rate", "timeout_rate", "mean_return", "mean_steps", "spl")
+
+
+def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds: str = "test1,test2,test3",
+                   epochs: Optional[int] = None, epoch_steps: Optional[int] = None,
+                   config_path: Optional[str] = None, episodes: Optional[int] = None) -> Dict[str, dict]:
+    """Train each agent with each seed (resuming finished or interrupted runs), evaluate, aggregate."""
+    per_seed: Dict[int, dict] = {}
+    for seed in seeds:
+        models = []
+        for agent in agents:
+            run_dir = os.path.join(out, "runs", agent, "seed_%d" % seed)
+            train_from_cli(agent=agent, world="train", seed=seed, out=run_dir, epochs=epochs,
+                           epoch_steps=epoch_steps, resume=True, config_path=config_path, progress=False)
+            models.append(run_dir)
+        per_seed[seed] = evaluate(models, worlds=worlds, episodes=episodes,
+                                  out=os.path.join(out, "eval", "seed_%d" % seed), baseline=False, progress=False,
+                                  print_table=False)
+    summary = summarise(per_seed)
+    with open(os.path.join(out, "experiment.json"), "w") as handle:
+        json.dump({"seeds": list(seeds), "agents": list(agents), "summary": summary}, handle, indent=2)
+    text = format_summary(summary, seeds)
+    with open(os.path.join(out, "experiment.md"), "w") as handle:
+        handle.write(text)
+    print(text)
+    return summary
+
+
+def summarise(per_seed: Dict[int, dict]) -> Dict[str, dict]:
+    """{agent: {world: {metric: [mean, sd, n]}}} over the seeds (agents keyed by their metrics name)."""
+    values: Dict[str, Dict[str, Dict[str, List[float]]]] = {}
+    for metrics in per_seed.values():
+        for agent, worlds in metrics.items():
+            for world, m in worlds.items():
+                slot = values.setdefault(agent, {}).setdefault(world, {})
+                for key in SUMMARY_METRICS:
+                    if key in m and m[key] is not None:
+                        slot.setdefault(key, []).append(float(m[key]))
+    return {agent: {world: {key: [float(np.mean(v)), float(np.std(v, ddof=1)) if len(v) > 1 else 0.0, len(v)]
+                            for key, v in ms.items()}
+                    for world, ms in worlds.items()}
+            for agent, worlds in values.items()}
+
+
+def _mean_sd(m: dict, key: str, scale: float = 1.0, fmt: str = "%.0f") -> str:
+    if key not in m:
+        return "-"
+    mean, sd, _ = m[key]
+    return (fmt + " ± " + fmt) % (mean * scale, sd * scale)
+
+
+def format_summary(summary: Dict[str, dict], seeds: Sequence[int]) -> str:
+    lines = ["| agent | world | success | collisions | mean return | SPL |", "|---|---|---|---|---|---|"]
+    for agent, worlds in summary.items():
+        for world, m in worlds.items():
+            lines.append("| %s | %s | %s %% | %s %% | %s | %s |" % (
+                agent, world, _mean_sd(m, "success_rate", 100), _mean_sd(m, "collision_rate", 100),
+                _mean_sd(m, "mean_return", 1, "%.1f"), _mean_sd(m, "spl", 1, "%.2f")))
+    lines.append("")
+    lines.append("Mean ± sd over seeds %s." % ", ".join(str(s) for s in seeds))
+    return "\n".join(lines) + "\n"

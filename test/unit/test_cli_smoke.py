@@ -1,0 +1,57 @@
+"""Smoke runs of the real entry points (python -m drl_nav ...) for a few hundred steps."""
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+from ros_fixtures import REPO_ROOT
+
+RECIPE = "trainer:\n  eval_episodes: 2\nagent:\n  start_steps: 100\n  buffer_size: 5000\n"
+
+
+def run(*args, timeout=300):
+    result = subprocess.run([sys.executable, "-m", "drl_nav"] + [str(a) for a in args], cwd=str(REPO_ROOT),
+                            capture_output=True, text=True, timeout=timeout)
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-3000:]
+    return result.stdout
+
+
+def test_train_then_resume_then_evaluate(tmp_path):
+    recipe = tmp_path / "recipe.yaml"
+    recipe.write_text(RECIPE)
+    out = tmp_path / "run"
+    run("train", "--agent", "gru_attention_td3", "--epochs", 1, "--epoch-steps", 200, "--out", out,
+        "--config", recipe, "--no-progress")
+    run("train", "--agent", "gru_attention_td3", "--epochs", 2, "--epoch-steps", 200, "--out", out,
+        "--config", recipe, "--no-progress", "--resume")
+    rows = list(csv.DictReader(open(out / "log.csv")))
+    assert [int(r["epoch"]) for r in rows] == [1, 2] and int(rows[-1]["env_steps"]) == 400
+    assert (out / "checkpoints" / "best.pt").is_file() and "commit" in (out / "config.yaml").read_text()
+    text = run("evaluate", "--model", out, "--model", "dwa", "--world", "test1", "--episodes", 3, "--out",
+               tmp_path / "eval", "--no-progress")
+    metrics = json.loads((tmp_path / "eval" / "metrics.json").read_text())
+    assert set(metrics) == {"gru_attention_td3", "dwa"} and metrics["dwa"]["test1"]["n_episodes"] == 3
+    assert "report.md" in text or (tmp_path / "eval" / "report.md").is_file()
+
+
+def test_experiment_trains_and_evaluates_each_seed(tmp_path):
+    recipe = tmp_path / "recipe.yaml"
+    recipe.write_text(RECIPE)
+    out = tmp_path / "exp"
+    text = run("experiment", "--agents", "td3", "--seeds", "0,1", "--epochs", 1, "--epoch-steps", 150,
+               "--world", "test1", "--episodes", 2, "--config", recipe, "--out", out)
+    summary = json.loads((out / "experiment.json").read_text())["summary"]
+    assert summary["td3"]["test1"]["success_rate"][2] == 2  # two seeds aggregated
+    assert "±" in text and (out / "runs" / "td3" / "seed_1" / "log.csv").is_file()
+
+
+def test_bench_sim_prints_ticks_per_second():
+    figures = json.loads(run("bench", "sim", "--seconds", 0.5, "--json"))
+    assert figures["ticks_per_s"] > 0 and figures["beams"] == 180
+
+
+def test_worlds_render_writes_a_png(tmp_path):
+    run("worlds", "render", "test3", "--out", tmp_path / "t3.png")
+    assert (tmp_path / "t3.png").stat().st_size > 10_000
