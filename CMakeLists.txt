@@ -33,6 +33,19 @@ catkin_package(
   CATKIN_DEPENDS geometry_msgs message_runtime std_msgs
 )
 
+# The ray caster's compiled fast path, loaded with ctypes (src/drl_nav/sim/_raycast_c.py) from the
+# devel or install space's lib/; without it the numpy path runs. No fused multiply-add: the ranges
+# must round as the numpy path's do.
+add_library(drl_nav_raycast SHARED src/drl_nav/sim/raycast.c)
+set_target_properties(drl_nav_raycast PROPERTIES
+  C_STANDARD 99
+  C_STANDARD_REQUIRED ON
+  C_EXTENSIONS OFF
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION}
+)
+target_compile_options(drl_nav_raycast PRIVATE -O2 -ffp-contract=off)
+install(TARGETS drl_nav_raycast LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+
 catkin_install_python(
   PROGRAMS
   nodes/world_node

@@ -26,7 +26,7 @@ WS := .catkin_ws
 PKG_VIEW := $(WS)/src/drl_nav
 # Named after the checkout's path, so that a moved checkout rebuilds.
 CATKIN_STAMP := $(WS)/devel/.drl_nav-built-$(shell printf '%s' '$(CURDIR)' | cksum | cut -d' ' -f1)
-CATKIN_INPUTS := package.xml CMakeLists.txt setup.py $(wildcard msg/*.msg srv/*.srv nodes/*)
+CATKIN_INPUTS := package.xml CMakeLists.txt setup.py $(wildcard msg/*.msg srv/*.srv nodes/* src/drl_nav/sim/*.c)
 # catkin_make runs with a bare environment: no shims, no other sourced workspace.
 CATKIN_ENV := env -i HOME="$(HOME)" PATH=/usr/sbin:/usr/bin:/sbin:/bin LANG=C.UTF-8
 

@@ -20,6 +20,7 @@ from drl_nav.agents.policy import HistoryPolicy
 from drl_nav.agents.replay import SequenceReplayBuffer
 from drl_nav.agents.runlog import rates, write_config_yaml, write_log_csv
 from drl_nav.agents.td3 import TD3, Batch
+from drl_nav.agents.trainer import selection_score
 from drl_nav.config import config_to_dict
 
 
@@ -135,8 +136,9 @@ class OnlineTrainer:
                "wall_time_s": time.perf_counter() - self._started}
         self.rows.append(row)
         checkpoints = os.path.join(self.run_dir, "checkpoints")
-        if mean > self.best_return:
-            self.best_return = mean
+        score = selection_score(row)
+        if score > self.best_return:
+            self.best_return = score
             self.learner.save(os.path.join(checkpoints, "best.pt"), {"epoch": self.epoch, "R_epoch": mean})
         self.learner.save(os.path.join(checkpoints, "last.pt"), {"epoch": self.epoch, "rows": self.rows})
         write_log_csv(self.rows, os.path.join(self.run_dir, "log.csv"))

@@ -172,10 +172,13 @@ class Trainer:
             "config": config_to_dict(self.config),
         }
         replay = arrays_to_tensors(self.replay.state_dict()) if self.config.save_replay else None
-        if row["R_epoch"] > self.best_return:
-            self.best_return = state["best_return"] = row["R_epoch"]
+        # "Best" is the most successful evaluation, R_epoch breaking ties: under the paper's reward a
+        # collision-free drive until the timeout can out-score reaching the goal.
+        score = selection_score(row)
+        if score > self.best_return:
+            self.best_return = state["best_return"] = score
             self.learner.save(os.path.join(self.checkpoint_dir, "best.pt"),
-                              {"epoch": self.epoch, "R_epoch": row["R_epoch"]})
+                              {"epoch": self.epoch, "R_epoch": row["R_epoch"], "success_rate": row["success_rate"]})
         self.learner.save(os.path.join(self.checkpoint_dir, "last.pt"), {"trainer": state, "replay": replay})
 
     def _restore(self, path: str) -> None:
@@ -207,6 +210,11 @@ def train(agent_config: AgentConfig, trainer_config: TrainerConfig, make_env: Ca
     """Train in ``run_dir`` (see the module docstring); ``resume`` continues from ``checkpoints/last.pt``."""
     trainer = Trainer(agent_config, trainer_config, make_env, run_dir, state_dim, action_dim, extra_config)
     return trainer.run(resume=resume)
+
+
+def selection_score(row: Mapping[str, Any]) -> float:
+    """Order of epochs for best.pt: success rate first, then R_epoch (|R_epoch| < 1e6 for any episode)."""
+    return float(row["success_rate"]) * 1e7 + float(row["R_epoch"])
 
 
 def _mean(values: List[float]) -> float:

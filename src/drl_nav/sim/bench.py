@@ -80,4 +80,5 @@ def bench_sim(beams: int = 180, seconds: float = 3.0, seed: int = 0) -> Dict[str
         "seconds": elapsed,
         "resets": resets,
         "real_time_factor_at_30hz": ticks / elapsed / config.sim_rate,
+        "backend": sim._caster.backend,
     }

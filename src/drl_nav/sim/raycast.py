@@ -21,11 +21,21 @@ per-sample work done by OpenCV in C:
 Precomputed beam tables (sample offsets per beam) keep a scan at a handful of
 numpy and OpenCV calls whatever the beam count.  Ranges are exact to
 floating-point precision, corner cuts included.
+
+Where ``make setup`` has built ``libdrl_nav_raycast.so`` (``raycast.c``: one
+Amanatides-Woo traversal per beam, same ranges), :meth:`RayCaster.cast` calls
+it instead, which is several times faster at a few hundred beams;
+``_raycast_c.py`` says where it is looked for.  ``RayCaster.backend`` tells
+which path runs.
 """
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
+
+from ._raycast_c import cast_function
 
 _ONE_BATCH = 8  # brackets up to this many cells are tested together; longer ones in a second batch
 
@@ -56,6 +66,7 @@ class RayCaster:
         self.origin_y = float(origin_xy[1])
         self.max_range = float(max_range)
         self._t_max = self.max_range / self.resolution
+        self._cast_c = cast_function()
         self.set_grid(blocked)
         self.set_beams(np.zeros(1) if beam_angles is None else beam_angles)
 
@@ -95,12 +106,32 @@ class RayCaster:
         table[:, :, 1] = self._sin[:, None] * steps[None, :]
         return table
 
+    @property
+    def backend(self) -> str:
+        """``"c"`` when :meth:`cast` runs the compiled library, ``"numpy"`` otherwise."""
+        return "numpy" if self._cast_c is None else "c"
+
     def cast(self, x: float, y: float, heading: float) -> np.ndarray:
         """Ranges in m of every beam from map-frame (x, y) m with the sensor at ``heading`` rad.
 
         A beam that hits nothing within ``max_range`` returns ``inf``; a sensor inside a
         blocked cell returns 0 for every beam.
         """
+        if self._cast_c is None:
+            return self._cast_numpy(x, y, heading)
+        inv = 1.0 / self.resolution
+        out = np.empty(self.beam_angles.size)
+        self._cast_c(
+            self._grid, self._height, self._width,
+            (x - self.origin_x) * inv + 1.0, (y - self.origin_y) * inv + 1.0,  # cells, past the padding ring
+            math.cos(heading), math.sin(heading), self._cos, self._sin, self.beam_angles.size,
+            # One cell of slack: raycast.c decides whether a hit is in range on the range in m.
+            self._t_max + 1.0, self.resolution, self.max_range, out,
+        )
+        return out
+
+    def _cast_numpy(self, x: float, y: float, heading: float) -> np.ndarray:
+        """:meth:`cast` in numpy and OpenCV (the steps of the module docstring)."""
         inv = 1.0 / self.resolution
         ox = (x - self.origin_x) * inv + 1.0  # cell units, shifted by the padding ring
         oy = (y - self.origin_y) * inv + 1.0
@@ -151,6 +182,8 @@ class RayCaster:
             borderMode=cv2.BORDER_CONSTANT, borderValue=_DILATED | _BLOCKED,
         )
         np.right_shift(near_plane, 1, out=self._coarse_planes[n:])
+        # The sensor's own cell is free (checked exactly); its float32 sample may round into a neighbour.
+        self._coarse_planes[n:, 0] = 0
         first = _first_nonzero_per_row(self._coarse_planes, self._plane_rows)
         return first[:n], first[n:]
 

@@ -1,0 +1,82 @@
+"""ctypes loader of ``libdrl_nav_raycast.so``, the compiled fast path of :class:`RayCaster`.
+
+The library is built from ``raycast.c`` by ``make setup`` (catkin) into the devel space's ``lib/``.
+It is looked for, in order:
+
+1. the path in ``DRL_NAV_RAYCAST_LIB``;
+2. ``<prefix>/lib/`` for each prefix of ``CMAKE_PREFIX_PATH`` and each directory of
+   ``LD_LIBRARY_PATH`` (a sourced devel or install space sets both);
+3. the devel space ``.catkin_ws/devel/lib/`` of this checkout.
+
+Without it (e.g. the core run straight from ``src/``) :func:`cast_function` returns None and the
+numpy path is used.  ``DRL_NAV_PURE_PYTHON=1`` forces the numpy path.
+"""
+from __future__ import annotations
+
+import ctypes
+import logging
+import os
+from pathlib import Path
+from typing import Callable, List, Optional
+
+import numpy as np
+from numpy.ctypeslib import ndpointer
+
+LIBRARY_NAME = "libdrl_nav_raycast.so"
+LIBRARY_ENV = "DRL_NAV_RAYCAST_LIB"
+PURE_PYTHON_ENV = "DRL_NAV_PURE_PYTHON"
+
+# src/drl_nav/sim/_raycast_c.py -> the checkout holding .catkin_ws/
+_CHECKOUT = Path(__file__).resolve().parents[3]
+
+_log = logging.getLogger(__name__)
+_loaded: List[Optional[Callable]] = []  # memo: [the C function or None], filled on first use
+
+
+def candidate_paths() -> List[str]:
+    """Where the library may be, in search order (existing or not)."""
+    paths = []
+    explicit = os.environ.get(LIBRARY_ENV)
+    if explicit:
+        paths.append(explicit)
+    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep):
+        if prefix:
+            paths.append(os.path.join(prefix, "lib", LIBRARY_NAME))
+    for directory in os.environ.get("LD_LIBRARY_PATH", "").split(os.pathsep):
+        if directory:
+            paths.append(os.path.join(directory, LIBRARY_NAME))
+    paths.append(str(_CHECKOUT / ".catkin_ws" / "devel" / "lib" / LIBRARY_NAME))
+    return paths
+
+
+def _load() -> Optional[Callable]:
+    for path in candidate_paths():
+        if not os.path.isfile(path):
+            continue
+        try:
+            library = ctypes.CDLL(path)
+        except OSError as error:
+            _log.debug("cannot load %s: %s", path, error)
+            continue
+        function = library.drl_nav_cast
+        grid = ndpointer(np.uint8, ndim=2, flags="C_CONTIGUOUS")
+        vector = ndpointer(np.float64, ndim=1, flags="C_CONTIGUOUS")
+        out = ndpointer(np.float64, ndim=1, flags=("C_CONTIGUOUS", "WRITEABLE"))
+        d, i = ctypes.c_double, ctypes.c_int
+        # blocked, height, width, ox, oy, cos_heading, sin_heading, beam_cos, beam_sin, n,
+        # t_max, resolution, max_range, out
+        function.argtypes = [grid, i, i, d, d, d, d, vector, vector, i, d, d, d, out]
+        function.restype = ctypes.c_int
+        _log.debug("ray casting with %s", path)
+        return function
+    _log.debug("%s not found; ray casting with numpy", LIBRARY_NAME)
+    return None
+
+
+def cast_function() -> Optional[Callable]:
+    """``drl_nav_cast`` of the library (see raycast.c), or None: not found, or numpy forced."""
+    if os.environ.get(PURE_PYTHON_ENV) == "1":
+        return None
+    if not _loaded:
+        _loaded.append(_load())
+    return _loaded[0]
