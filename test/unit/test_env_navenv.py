@@ -233,3 +233,26 @@ def test_env_core_does_not_import_rospy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={"PYTHONPATH": str(__import__("ros_fixtures").SRC_DIR)})
     assert out.stdout.strip() == "False"
+
+
+def test_training_shaping_keeps_terminal_rewards_and_scales_the_running_term():
+    from drl_nav.env.shaping import ProgressShaping
+
+    class Scripted:
+        def __init__(self):
+            self.steps = [(1.0, 0.5, False), (80.0, 0.0, True)]  # (paper reward, distance after, terminated)
+
+        def reset(self, seed=None):
+            return None, {"distance_to_goal": 1.0}
+
+        def step(self, action):
+            reward, distance, terminated = self.steps.pop(0)
+            return None, reward, terminated, False, {"distance_to_goal": distance}
+
+    env = ProgressShaping(Scripted(), coefficient=5.0, gamma=0.9, running_scale=0.1)
+    env.reset()
+    _, shaped, _, _, info = env.step(None)
+    assert info["paper_reward"] == 1.0
+    assert shaped == pytest.approx(0.1 + 5.0 * (1.0 - 0.9 * 0.5))
+    _, shaped, _, _, info = env.step(None)
+    assert shaped == pytest.approx(80.0 + 5.0 * (0.5 - 0.0))

@@ -75,7 +75,8 @@ class OnlineTrainer:
         self._episode_return += reward
         if self._prev is not None and not self._evaluating:
             prev_state, prev_action, prev_distance = self._prev
-            shaped = reward + self.config.progress_shaping * (prev_distance - self.agent_config.gamma * distance)
+            running = reward if terminated else reward * self.config.running_reward_scale
+            shaped = running + self.config.progress_shaping * (prev_distance - self.agent_config.gamma * distance)
             self.replay.add(prev_state, prev_action, shaped, state, terminated, truncated)
             self.env_steps += 1
             a = self.agent_config

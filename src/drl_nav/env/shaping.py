@@ -8,6 +8,10 @@ most: nothing pulls the robot towards a goal it has not yet found.  Training may
 the potential-based term for the potential -k * d (d: distance to the goal, m).  Such a
 term leaves the optimal policy unchanged, and it is used for *training only*: every
 return this project reports (R_epoch, R_ep) is the paper's reward, from an unwrapped env.
+
+It can also scale the running term v - |omega| of non-terminal steps (``running_scale``): taken
+literally, a collision-free drive until the bootstrapped timeout is worth about as much as
+reaching the goal, which leaves goal-seeking only weakly preferred.
 """
 from __future__ import annotations
 
@@ -19,10 +23,11 @@ import numpy as np
 class ProgressShaping:
     """Wraps a NavEnv-like env; ``step`` returns the shaped reward, ``info['paper_reward']`` the original."""
 
-    def __init__(self, env: Any, coefficient: float, gamma: float) -> None:
+    def __init__(self, env: Any, coefficient: float, gamma: float, running_scale: float = 1.0) -> None:
         self.env = env
         self.coefficient = float(coefficient)
         self.gamma = float(gamma)
+        self.running_scale = float(running_scale)
         self._distance = 0.0
 
     def __getattr__(self, name: str) -> Any:
@@ -37,6 +42,8 @@ class ProgressShaping:
         obs, reward, terminated, truncated, info = self.env.step(action)
         distance = float(info["distance_to_goal"])
         info["paper_reward"] = reward
+        if not terminated:  # goal and collision rewards stay; the running term v - |omega| is scaled
+            reward = reward * self.running_scale
         shaped = reward + self.coefficient * (self._distance - self.gamma * distance)
         self._distance = distance
         return obs, shaped, terminated, truncated, info
