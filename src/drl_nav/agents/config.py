@@ -100,10 +100,8 @@ class TrainerConfig:
     progress_shaping: float = 5.0
     """k of the training-only potential-based shaping term k * (d - gamma * d') (d: goal distance, m); 0 = off.
     Policy-invariant (Ng et al. 1999); every reported return (R_epoch, R_ep) is the paper's reward."""
-    running_reward_scale: float = 0.1
-    """Training-only factor on the running term v - |omega| of non-terminal steps (1 = the paper's literal reward).
-    Literal, a collision-free drive until the (bootstrapped) timeout is worth about as much as the goal; the
-    paper's own totals (Table 3: 242 steps, 82.48) imply a running term of ~0.01 per step.  Reported returns
-    always use the paper's reward."""
+    running_reward_scale: float = 1.0
+    """Training-only factor on the running term v - |omega| of non-terminal steps; 1 = the paper's reward.
+    (0.1 was tried: the agents then learned to stand still, the -100 collision outweighing everything.)"""
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""

@@ -190,8 +190,10 @@ class Trainer:
             raise CheckpointError("checkpoint %s: no trainer and replay state to resume from (saved with "
                                   "save_replay=False?)" % path)
         # Resuming exactly needs the same hyperparameters; only the number of epochs and display may change.
-        wrong = _differences("agent", config_to_dict(self.agent_config), payload.get("config", {}), ())
-        wrong += _differences("trainer", config_to_dict(self.config), state["config"], RESUMABLE_CHANGES)
+        wrong = _differences("agent", config_to_dict(self.agent_config), payload.get("config", {}), (),
+                             config_to_dict(AgentConfig(agent=self.agent_config.agent)))
+        wrong += _differences("trainer", config_to_dict(self.config), state["config"], RESUMABLE_CHANGES,
+                              config_to_dict(TrainerConfig()))
         if wrong:
             raise CheckpointError("checkpoint %s: config differs from the run being resumed: %s"
                                   % (path, "; ".join(wrong)))
@@ -222,6 +224,10 @@ def _mean(values: List[float]) -> float:
     return float(np.mean(values)) if values else float("nan")
 
 
-def _differences(section: str, expected: Mapping[str, Any], found: Mapping[str, Any], allowed: tuple) -> list:
+def _differences(section: str, expected: Mapping[str, Any], found: Mapping[str, Any], allowed: tuple,
+                 defaults: Mapping[str, Any] = None) -> list:
+    """Fields that differ; a field missing from an older checkpoint matches if the run leaves it at its default."""
+    defaults = defaults or {}
     return ["%s.%s expected %r found %r" % (section, key, value, found.get(key))
-            for key, value in expected.items() if key not in allowed and found.get(key) != value]
+            for key, value in expected.items()
+            if key not in allowed and found.get(key, defaults.get(key, object())) != value]
