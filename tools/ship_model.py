@@ -39,6 +39,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir")
     parser.add_argument("--command", required=True, help="the exact train command that produced the run")
+    parser.add_argument("--note", default="", help="how the run went, if not in one go (kept in the MANIFEST)")
     parser.add_argument("--models", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "models"))
     args = parser.parse_args()
     with open(os.path.join(args.run_dir, "config.yaml")) as handle:
@@ -67,6 +68,8 @@ def main() -> None:
         "test1_success_20": success_rate(checkpoint, "test1", TEST1_SEED),
         "test1_success_seeds": "%d..%d" % (TEST1_SEED, TEST1_SEED + EPISODES - 1),
     }
+    if args.note:
+        manifest["note"] = args.note
     with open(os.path.join(target, "MANIFEST"), "w") as handle:
         yaml.safe_dump(manifest, handle, sort_keys=False)
     print(yaml.safe_dump(manifest, sort_keys=False))
