@@ -51,12 +51,13 @@ def test_target_uses_terminated_only_and_the_twin_minimum(agent):
     target = learner.target_q(batch, noise)
     # Independent computation of min(Q1', Q2') at the target policy's action.
     with torch.no_grad():
-        sub = learner._policy_call(learner.actor_target, learner.critic_target, batch.next_obs, batch.next_mask)
+        next_obs = learner.features(batch.next_obs)  # what the networks read of the states
+        sub = learner._policy_call(learner.actor_target, learner.critic_target, next_obs, batch.next_mask)
         from drl_nav.agents.encoders import EncoderCall, encode_jointly
 
         next_pi = encode_jointly([sub])[0].memory
-        next_q = encode_jointly([EncoderCall(learner.critic_target.encoder, batch.next_obs, batch.next_mask)])[0]
-        state = batch.next_obs[:, -1]
+        next_q = encode_jointly([EncoderCall(learner.critic_target.encoder, next_obs, batch.next_mask)])[0]
+        state = next_obs[:, -1]
         action = learner.actor_target.policy(next_pi, state).clamp(-1, 1)
         q = learner.critic_target.q_values(next_q.memory, state, action)
     torch.testing.assert_close(target[::2], batch.reward[::2])  # terminal: no bootstrap
@@ -120,9 +121,9 @@ def test_the_three_variants_differ_only_in_the_encoder():
     assert kinds == {"td3": CurrentStateEncoder, "gru_td3": GRUEncoder, "gru_attention_td3": GRUAttentionEncoder}
     heads = {name: [tuple(p.shape) for p in lr.critic.head.parameters()] for name, lr in learners.items()}
     memory = {"td3": 0, "gru_td3": 64, "gru_attention_td3": 64}
-    for name, shapes in heads.items():  # identical heads apart from the width of the joined memory summary
+    for name, shapes in heads.items():  # identical heads apart from the width of the joined memory summary (in: 25 features + 2 actions)
         width = 128 + memory[name]
-        assert shapes == [(2, 26, 128), (2, 1, 128), (2, width, 128), (2, 1, 128), (2, 128, 1), (2, 1, 1)]
+        assert shapes == [(2, 27, 128), (2, 1, 128), (2, width, 128), (2, 1, 128), (2, 128, 1), (2, 1, 1)]
     assert learners["td3"].history_length == 1
     assert learners["gru_td3"].history_length == learners["gru_attention_td3"].history_length == 8
 
@@ -175,3 +176,21 @@ def test_config_validation_and_exploration_schedule():
     assert c.exploration_std(0) == c.expl_noise_start
     assert c.exploration_std(c.start_steps + c.expl_noise_decay_steps // 2) == pytest.approx(0.125)
     assert c.exploration_std(10 ** 9) == c.expl_noise_end
+
+
+def test_navigation_features_spread_near_ranges_and_encode_the_goal_angle():
+    from drl_nav.agents.td3 import navigation_features
+
+    state = torch.full((3, 24), 0.5)
+    state[0, 0], state[1, 0], state[2, 0] = 0.025, 0.05, 1.0  # sector 0 at 0.25 m, 0.5 m and 10 m
+    state[:, 20] = torch.tensor([0.01, 0.1, 1.0])  # goal at 0.1 m, 1 m, 10 m
+    state[:, 21] = torch.tensor([0.5, 0.75, 0.25])  # goal ahead, 90 degrees left, 90 degrees right
+    f = navigation_features(state)
+    assert f.shape == (3, 25)
+    assert float(f[1, 0] - f[0, 0]) == pytest.approx(np.log(2) / np.log(100), rel=1e-5)  # 0.15, not 0.025
+    assert f[2, 0] == pytest.approx(1.0) and f[0, 20] == pytest.approx(0.0, abs=1e-6)
+    torch.testing.assert_close(f[:, 21], torch.tensor([0.0, 1.0, -1.0]), atol=1e-6, rtol=0)  # sin phi
+    torch.testing.assert_close(f[:, 22], torch.tensor([1.0, 0.0, 0.0]), atol=1e-6, rtol=0)  # cos phi
+    torch.testing.assert_close(f[:, 23:], state[:, 22:])  # v and omega unchanged
+    plain = small_learner("td3", navigation_features=False)
+    assert plain.features(state) is state

@@ -236,7 +236,7 @@ def test_env_core_does_not_import_rospy():
 
 
 def test_training_shaping_keeps_terminal_rewards_and_scales_the_running_term():
-    from drl_nav.env.shaping import ProgressShaping
+    from drl_nav.env.shaping import ProgressShaping, TrainingReward
 
     class Scripted:
         def __init__(self):
@@ -249,10 +249,23 @@ def test_training_shaping_keeps_terminal_rewards_and_scales_the_running_term():
             reward, distance, terminated = self.steps.pop(0)
             return None, reward, terminated, False, {"distance_to_goal": distance}
 
-    env = ProgressShaping(Scripted(), coefficient=5.0, gamma=0.9, running_scale=0.1)
+    env = ProgressShaping(Scripted(), TrainingReward(progress=5.0, progress_gamma=0.9, running_scale=0.1))
     env.reset()
     _, shaped, _, _, info = env.step(None)
     assert info["paper_reward"] == 1.0
     assert shaped == pytest.approx(0.1 + 5.0 * (1.0 - 0.9 * 0.5))
     _, shaped, _, _, info = env.step(None)
     assert shaped == pytest.approx(80.0 + 5.0 * (0.5 - 0.0))
+
+
+def test_training_reward_proximity_term_grows_as_the_nearest_sector_closes_in():
+    from drl_nav.env.shaping import TrainingReward
+
+    reward = TrainingReward(proximity=2.0, proximity_range=1.0, n_sectors=3, sector_range_scale=10.0)
+    far, near = np.array([0.5, 0.2, 0.3, 0.5]), np.array([0.5, 0.05, 0.3, 0.5])  # nearest 2 m, then 0.5 m
+    assert reward(1.0, False, 1.0, 1.0, far) == pytest.approx(1.0)
+    assert reward(1.0, False, 1.0, 1.0, near) == pytest.approx(1.0 - 2.0 * 0.5)
+    assert reward(-100.0, True, 1.0, 1.0, near) == pytest.approx(-100.0)  # terminal rewards stay the paper's
+    plain = TrainingReward(progress=10.0, progress_gamma=1.0)
+    assert plain(0.5, False, 3.0, 2.9) == pytest.approx(0.5 + 1.0)
+    assert TrainingReward().is_paper_reward and not plain.is_paper_reward

@@ -7,7 +7,7 @@ training run (epochs, evaluation, seeds).  Both are built from YAML sections wit
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Optional, Tuple
 
 AGENT_NAMES: Tuple[str, ...] = ("td3", "gru_td3", "gru_attention_td3")
 """The three compared agents; they differ only in the history encoder."""
@@ -32,6 +32,11 @@ class AgentConfig:
     share_actor_encoder: bool = True
     """The actor reads the critic's history summary, detached (DrQ/SAC-AE style: the memory path learns from the
     TD loss only); False gives the actor its own GRU trained by the actor loss (LSTM-TD3 style, slower)."""
+    navigation_features: bool = True
+    """The networks read each state through :func:`drl_nav.agents.td3.navigation_features`: the sectors and the
+    goal distance log-spread, x -> 1 + log(max(x, 0.01)) / log(100), and the goal angle as sin and cos.  The
+    paper's state squeezes what decides collisions and arrival into a sliver of [0, 1] (obstacles at 0.25 m
+    and 0.5 m differ by 0.025, a goal 10 degrees off by 0.03); False: the networks read the state as it is."""
     actor_lr: float = 3e-4
     """Adam learning rate of the actor."""
     critic_lr: float = 3e-4
@@ -98,10 +103,26 @@ class TrainerConfig:
     progress: bool = True
     """Draw a one-line progress bar on stderr."""
     progress_shaping: float = 5.0
-    """k of the training-only potential-based shaping term k * (d - gamma * d') (d: goal distance, m); 0 = off.
-    Policy-invariant (Ng et al. 1999); every reported return (R_epoch, R_ep) is the paper's reward."""
+    """k of the training-only progress term k * (d - gamma * d') (d: goal distance, m); 0 = off.
+    Every reported return (R_epoch, R_ep) is the paper's reward (see :mod:`drl_nav.env.shaping`)."""
+    progress_gamma: Optional[float] = None
+    """gamma of the progress term: None = the agent's discount (potential-based, policy-invariant);
+    1.0 = a plain progress reward k * (d - d'), which makes approaching the goal pay."""
     running_reward_scale: float = 1.0
     """Training-only factor on the running term v - |omega| of non-terminal steps; 1 = the paper's reward.
     (0.1 was tried: the agents then learned to stand still, the -100 collision outweighing everything.)"""
+    proximity_penalty: float = 0.0
+    """c of the training-only obstacle term -c * max(0, 1 - r_min / proximity_range) (r_min: nearest sector, m)."""
+    proximity_range: float = 1.0
+    """m; the obstacle term starts when the nearest laser sector is closer than this."""
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""
+
+    def training_reward(self, agent_gamma: float, n_sectors: int = 20, sector_range_scale: float = 10.0):
+        """The :class:`drl_nav.env.shaping.TrainingReward` of this schedule (gamma None: the agent's)."""
+        from drl_nav.env.shaping import TrainingReward
+        gamma = agent_gamma if self.progress_gamma is None else float(self.progress_gamma)
+        return TrainingReward(progress=self.progress_shaping, progress_gamma=gamma,
+                              running_scale=self.running_reward_scale, proximity=self.proximity_penalty,
+                              proximity_range=self.proximity_range, n_sectors=n_sectors,
+                              sector_range_scale=sector_range_scale)

@@ -31,9 +31,11 @@ class OnlineTrainer:
     """
 
     def __init__(self, agent_config: AgentConfig, trainer_config: TrainerConfig, run_dir: str,
-                 state_dim: int = 24, action_dim: int = 2, extra_config: Optional[Mapping[str, Any]] = None):
+                 state_dim: int = 24, action_dim: int = 2, extra_config: Optional[Mapping[str, Any]] = None,
+                 sector_range_scale: float = 10.0):
         torch.set_num_threads(trainer_config.torch_threads)
         self.agent_config, self.config, self.run_dir = agent_config, trainer_config, run_dir
+        self.training_reward = trainer_config.training_reward(agent_config.gamma, state_dim - 4, sector_range_scale)
         self.learner = TD3(agent_config, state_dim, action_dim, seed=trainer_config.seed)
         self.policy = HistoryPolicy(self.learner)
         self.replay = SequenceReplayBuffer(agent_config.buffer_size, state_dim, action_dim)
@@ -75,8 +77,7 @@ class OnlineTrainer:
         self._episode_return += reward
         if self._prev is not None and not self._evaluating:
             prev_state, prev_action, prev_distance = self._prev
-            running = reward if terminated else reward * self.config.running_reward_scale
-            shaped = running + self.config.progress_shaping * (prev_distance - self.agent_config.gamma * distance)
+            shaped = self.training_reward(reward, terminated, prev_distance, distance, state)
             self.replay.add(prev_state, prev_action, shaped, state, terminated, truncated)
             self.env_steps += 1
             a = self.agent_config

@@ -23,9 +23,9 @@ from drl_nav.agents.replay import ReplaySample
 from drl_nav.config import build_config, config_to_dict
 
 ARCHITECTURE_KEYS = {
-    "td3": ("hidden_sizes",),
-    "gru_td3": ("hidden_sizes", "history_length", "gru_hidden", "share_critic_encoder", "share_actor_encoder"),
-    "gru_attention_td3": ("hidden_sizes", "history_length", "gru_hidden", "attention_size", "share_critic_encoder",
+    "td3": ("hidden_sizes", "navigation_features"),
+    "gru_td3": ("hidden_sizes", "navigation_features", "history_length", "gru_hidden", "share_critic_encoder", "share_actor_encoder"),
+    "gru_attention_td3": ("hidden_sizes", "navigation_features", "history_length", "gru_hidden", "attention_size", "share_critic_encoder",
                           "share_actor_encoder"),
 }
 """Per agent, the config fields that must match between a checkpoint and the learner it is loaded into."""
@@ -49,6 +49,23 @@ class Batch(NamedTuple):
         t = torch.from_numpy
         return cls(t(sample.obs), t(sample.obs_mask), t(sample.action), t(sample.reward).unsqueeze(1),
                    t(sample.next_obs), t(sample.next_mask), t(sample.terminated).unsqueeze(1))
+
+
+LOG_RANGE_FLOOR = 0.01
+"""Normalised range below which the log range inputs are clipped (0.1 m at the 10 m laser scale)."""
+
+
+def navigation_features(window: Tensor) -> Tensor:
+    """The network input of a (..., D) window of paper states (D = n_sectors + 4), one value longer:
+
+    - the sectors and the goal distance x mapped to 1 + log(max(x, floor)) / log(1 / floor) (still in [0, 1]);
+    - the goal angle, (phi + pi) / (2 pi) in the state, as sin(phi) and cos(phi);
+    - v and omega as they are.
+    """
+    n_ranges = window.shape[-1] - 3
+    ranges = window[..., :n_ranges].clamp(min=LOG_RANGE_FLOOR).log().div_(-np.log(LOG_RANGE_FLOOR)).add_(1.0)
+    angle = window[..., n_ranges:n_ranges + 1].mul(2.0 * np.pi).sub_(np.pi)
+    return torch.cat([ranges, torch.sin(angle), torch.cos(angle), window[..., n_ranges + 1:]], dim=-1)
 
 
 class TrainStats(NamedTuple):
@@ -88,10 +105,11 @@ class TD3:
         # One generator seeds the initial weights and then draws the target-policy smoothing noise.
         self.generator = torch.Generator().manual_seed(int(seed))
         critic_members = 1 if config.share_critic_encoder else 2
-        self.critic = TwinCritic(self._encoder(critic_members), state_dim, action_dim, config.hidden_sizes,
+        feature_dim = self.feature_dim
+        self.critic = TwinCritic(self._encoder(critic_members), feature_dim, action_dim, config.hidden_sizes,
                                  self.generator)
         own_encoder = None if config.share_actor_encoder else self._encoder(1)
-        self.actor = Actor(own_encoder, self.critic.encoder.out_dim, state_dim, action_dim, config.hidden_sizes,
+        self.actor = Actor(own_encoder, self.critic.encoder.out_dim, feature_dim, action_dim, config.hidden_sizes,
                            self.generator)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
@@ -105,9 +123,22 @@ class TD3:
         self.last_attention: Optional[np.ndarray] = None
         """(L,) attention weights of the last :meth:`select_action` (gru_attention_td3), else None."""
 
+    @property
+    def feature_dim(self) -> int:
+        """Width of what the networks read per state (see :meth:`features`)."""
+        return self.state_dim + 1 if self.config.navigation_features else self.state_dim
+
+    def features(self, window: Tensor) -> Tensor:
+        """What the networks read of a state window: :func:`navigation_features` when
+        ``navigation_features``, else the window unchanged."""
+        return navigation_features(window) if self.config.navigation_features else window
+
+    def _batch_features(self, batch: Batch) -> Batch:
+        return batch._replace(obs=self.features(batch.obs), next_obs=self.features(batch.next_obs))
+
     def _encoder(self, n: int):
         c = self.config
-        return make_encoder(c.agent, n, self.state_dim, c.gru_hidden, c.attention_size, self.generator)
+        return make_encoder(c.agent, n, self.feature_dim, c.gru_hidden, c.attention_size, self.generator)
 
     @property
     def history_length(self) -> int:
@@ -128,7 +159,7 @@ class TD3:
         if mask is None:
             mask = np.ones(window.shape[0], dtype=np.float32)
         with torch.inference_mode():
-            w = torch.from_numpy(window).unsqueeze(0)
+            w = self.features(torch.from_numpy(window).unsqueeze(0))
             m = torch.from_numpy(np.asarray(mask, dtype=np.float32)).unsqueeze(0)
             encoded = encode_jointly([self._policy_call(self.actor, self.critic, w, m)])[0]
             action = self.actor.policy(encoded.memory, w[:, -1])[0].numpy()
@@ -159,6 +190,7 @@ class TD3:
 
     def target_q(self, batch: Batch, noise: Optional[Tensor] = None) -> Tensor:
         """The TD target (B, 1) of ``batch`` with its own encoder pass (for tests and diagnostics)."""
+        batch = self._batch_features(batch)
         with torch.no_grad():
             calls = [EncoderCall(self.critic_target.encoder, batch.next_obs, batch.next_mask)]
             calls.append(self._policy_call(self.actor_target, self.critic_target, batch.next_obs,
@@ -177,6 +209,7 @@ class TD3:
         latest critic once every ``policy_delay`` critic updates, one critic step earlier in the cycle.
         """
         c = self.config
+        batch = self._batch_features(batch)
         self.total_it += 1
         update_policy = self.total_it % c.policy_delay == 0
         state = batch.obs[:, -1]

@@ -56,9 +56,12 @@ class Trainer:
         self.checkpoint_dir = os.path.join(run_dir, "checkpoints")
         # Training sees the shaped reward (if any); evaluation always the env's own, the paper's.
         self.env, self.eval_env = make_env(), make_env()
-        if trainer_config.progress_shaping or trainer_config.running_reward_scale != 1.0:
-            self.env = ProgressShaping(self.env, trainer_config.progress_shaping, agent_config.gamma,
-                                       trainer_config.running_reward_scale)
+        env_config = getattr(self.env, "config", None)
+        self.training_reward = trainer_config.training_reward(
+            agent_config.gamma, getattr(env_config, "n_sectors", state_dim - 4),
+            getattr(env_config, "sector_range_scale", 10.0))
+        if not self.training_reward.is_paper_reward:
+            self.env = ProgressShaping(self.env, self.training_reward)
         self.learner = TD3(agent_config, state_dim, action_dim, seed=trainer_config.seed)
         self.policy = HistoryPolicy(self.learner)
         self.replay = SequenceReplayBuffer(agent_config.buffer_size, state_dim, action_dim)

@@ -1,33 +1,72 @@
-"""Potential-based progress shaping for training (Ng, Harada & Russell, 1999).
+"""Training-only reward terms added to the paper's reward.
 
-The paper's reward (+80 goal, -100 collision, v - |omega|) is sparse in what matters
-most: nothing pulls the robot towards a goal it has not yet found.  Training may add
+The paper's reward (+80 goal, -100 collision, v - |omega|) is sparse in what matters most:
+nothing pulls the robot towards a goal it has not yet found, and nothing warns it of an
+obstacle before it hits one.  Training may add
 
-    F(s, s') = k * (d(s) - gamma * d(s')),
+    progress   k * (d(s) - gamma * d(s'))          (d: distance to the goal, m)
+    proximity  -c * max(0, 1 - r_min(s') / r_p)    (r_min: the nearest laser sector, m)
 
-the potential-based term for the potential -k * d (d: distance to the goal, m).  Such a
-term leaves the optimal policy unchanged, and it is used for *training only*: every
-return this project reports (R_epoch, R_ep) is the paper's reward, from an unwrapped env.
+and scale the running term v - |omega| of non-terminal steps.  With gamma equal to the
+agent's discount the progress term is potential-based (potential -k * d), which leaves the
+optimal policy unchanged (Ng, Harada & Russell, 1999); with gamma = 1 it is a plain progress
+reward k * (d - d'), which does favour approaching the goal.  The proximity term is the
+obstacle term of Cimurs et al.'s TD3 navigation reward.  Taken literally, the paper's reward
+makes a collision-free drive until the bootstrapped timeout worth about as much as reaching the
+goal; these terms make goal-seeking clearly preferred.
 
-It can also scale the running term v - |omega| of non-terminal steps (``running_scale``): taken
-literally, a collision-free drive until the bootstrapped timeout is worth about as much as
-reaching the goal, which leaves goal-seeking only weakly preferred.
+They are used for *training only*: every return this project reports (R_epoch, R_ep) is the
+paper's reward, from an unwrapped env.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Tuple
 
 import numpy as np
 
 
-class ProgressShaping:
-    """Wraps a NavEnv-like env; ``step`` returns the shaped reward, ``info['paper_reward']`` the original."""
+@dataclass(frozen=True)
+class TrainingReward:
+    """The training reward of one step, from the paper's reward and the states around it."""
 
-    def __init__(self, env: Any, coefficient: float, gamma: float, running_scale: float = 1.0) -> None:
+    progress: float = 0.0
+    """k of the progress term (0 = off)."""
+    progress_gamma: float = 1.0
+    """gamma of the progress term."""
+    running_scale: float = 1.0
+    """Factor on the paper's running term v - |omega| (non-terminal steps)."""
+    proximity: float = 0.0
+    """c of the proximity term (0 = off)."""
+    proximity_range: float = 1.0
+    """r_p, m: the proximity term starts below this range."""
+    n_sectors: int = 20
+    """Laser sectors at the start of the state."""
+    sector_range_scale: float = 10.0
+    """Range (m) that the state's sector values are divided by."""
+
+    @property
+    def is_paper_reward(self) -> bool:
+        """True when every term is off and the running scale is 1: the training reward is the paper's."""
+        return not self.progress and not self.proximity and self.running_scale == 1.0
+
+    def __call__(self, reward: float, terminated: bool, distance_before: float, distance_after: float,
+                 state_after: Any = None) -> float:
+        if not terminated:  # goal and collision rewards stay; the running term v - |omega| is scaled
+            reward = reward * self.running_scale
+        reward += self.progress * (distance_before - self.progress_gamma * distance_after)
+        if self.proximity and state_after is not None and not terminated:
+            nearest = float(np.min(np.asarray(state_after)[: self.n_sectors])) * self.sector_range_scale
+            reward -= self.proximity * max(0.0, 1.0 - nearest / self.proximity_range)
+        return float(reward)
+
+
+class ProgressShaping:
+    """Wraps a NavEnv-like env; ``step`` returns the training reward, ``info['paper_reward']`` the original."""
+
+    def __init__(self, env: Any, reward: TrainingReward) -> None:
         self.env = env
-        self.coefficient = float(coefficient)
-        self.gamma = float(gamma)
-        self.running_scale = float(running_scale)
+        self.reward = reward
         self._distance = 0.0
 
     def __getattr__(self, name: str) -> Any:
@@ -42,8 +81,6 @@ class ProgressShaping:
         obs, reward, terminated, truncated, info = self.env.step(action)
         distance = float(info["distance_to_goal"])
         info["paper_reward"] = reward
-        if not terminated:  # goal and collision rewards stay; the running term v - |omega| is scaled
-            reward = reward * self.running_scale
-        shaped = reward + self.coefficient * (self._distance - self.gamma * distance)
+        shaped = self.reward(reward, terminated, self._distance, distance, obs)
         self._distance = distance
         return obs, shaped, terminated, truncated, info

@@ -29,7 +29,8 @@ def run_training_node(config, env_config: EnvConfig) -> None:
     out = os.path.abspath(os.path.expanduser(config.out))
     trainer = OnlineTrainer(build_config(AgentConfig, agent_values, source="~agent_config"),
                             build_config(TrainerConfig, trainer_values, source="~trainer"), out,
-                            extra_config={"trained_over": "ros", "env": config_to_dict(env_config)})
+                            extra_config={"trained_over": "ros", "env": config_to_dict(env_config)},
+                            sector_range_scale=env_config.sector_range_scale)
     cmd = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
     wait_for_subscriber(cmd)
     state = {"episode": None, "epochs_logged": 0}
