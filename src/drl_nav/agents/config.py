@@ -102,15 +102,17 @@ class TrainerConfig:
     """torch.set_num_threads for the run (small networks: 1 thread avoids synchronisation overhead)."""
     progress: bool = True
     """Draw a one-line progress bar on stderr."""
-    progress_shaping: float = 5.0
+    progress_shaping: float = 10.0
     """k of the training-only progress term k * (d - gamma * d') (d: goal distance, m); 0 = off.
     Every reported return (R_epoch, R_ep) is the paper's reward (see :mod:`drl_nav.env.shaping`)."""
-    progress_gamma: Optional[float] = None
-    """gamma of the progress term: None = the agent's discount (potential-based, policy-invariant);
-    1.0 = a plain progress reward k * (d - d'), which makes approaching the goal pay."""
-    running_reward_scale: float = 1.0
+    progress_gamma: Optional[float] = 1.0
+    """gamma of the progress term: None = the agent's discount (potential-based, policy-invariant, which was
+    tried and left the agents wandering: 0-20 % success after 300k steps); 1.0 = a plain progress reward
+    k * (d - d'), which makes approaching the goal pay."""
+    running_reward_scale: float = 0.5
     """Training-only factor on the running term v - |omega| of non-terminal steps; 1 = the paper's reward.
-    (0.1 was tried: the agents then learned to stand still, the -100 collision outweighing everything.)"""
+    Halving it halves what a collision-free wander until the timeout is worth.  (0.1 with the potential-based
+    term was tried: the agents then stood still, the -100 collision outweighing everything.)"""
     proximity_penalty: float = 0.0
     """c of the training-only obstacle term -c * max(0, 1 - r_min / proximity_range) (r_min: nearest sector, m)."""
     proximity_range: float = 1.0
