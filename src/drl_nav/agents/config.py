@@ -113,6 +113,12 @@ class TrainerConfig:
     """Training-only factor on the running term v - |omega| of non-terminal steps; 1 = the paper's reward.
     Halving it halves what a collision-free wander until the timeout is worth.  (0.1 with the potential-based
     term was tried: the agents then stood still, the -100 collision outweighing everything.)"""
+    progress_distance: str = "path"
+    """How the progress term measures d: 'path' (the shortest collision-free route on the episode's map, so a
+    detour round a wall is progress; in-process training only) or 'euclidean' (straight line; training over
+    ROS always uses it, NavState carries no map).  Training-only: the agents never see the map."""
+    step_penalty: float = 0.0
+    """Training-only cost of every non-terminal step (standing still in front of an obstacle is then not free)."""
     proximity_penalty: float = 0.0
     """c of the training-only obstacle term -c * max(0, 1 - r_min / proximity_range) (r_min: nearest sector, m)."""
     proximity_range: float = 1.0
@@ -120,11 +126,18 @@ class TrainerConfig:
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""
 
-    def training_reward(self, agent_gamma: float, n_sectors: int = 20, sector_range_scale: float = 10.0):
+    def __post_init__(self) -> None:
+        if self.progress_distance not in ("path", "euclidean"):
+            raise ValueError("progress_distance must be 'path' or 'euclidean', got '%s'" % self.progress_distance)
+
+    def training_reward(self, agent_gamma: float, n_sectors: int = 20, sector_range_scale: float = 10.0,
+                        path_available: bool = True):
         """The :class:`drl_nav.env.shaping.TrainingReward` of this schedule (gamma None: the agent's)."""
         from drl_nav.env.shaping import TrainingReward
         gamma = agent_gamma if self.progress_gamma is None else float(self.progress_gamma)
         return TrainingReward(progress=self.progress_shaping, progress_gamma=gamma,
                               running_scale=self.running_reward_scale, proximity=self.proximity_penalty,
+                              step_penalty=self.step_penalty,
                               proximity_range=self.proximity_range, n_sectors=n_sectors,
-                              sector_range_scale=sector_range_scale)
+                              sector_range_scale=sector_range_scale,
+                              path_distance=self.progress_distance == "path" and path_available)

@@ -4,10 +4,10 @@ The paper's reward (+80 goal, -100 collision, v - |omega|) is sparse in what mat
 nothing pulls the robot towards a goal it has not yet found, and nothing warns it of an
 obstacle before it hits one.  Training may add
 
-    progress   k * (d(s) - gamma * d(s'))          (d: distance to the goal, m)
+    progress   k * (d(s) - gamma * d(s'))          (d: distance to the goal, m, straight or along the path)
     proximity  -c * max(0, 1 - r_min(s') / r_p)    (r_min: the nearest laser sector, m)
 
-and scale the running term v - |omega| of non-terminal steps.  With gamma equal to the
+scale the running term v - |omega| of non-terminal steps, and charge a constant per step.  With gamma equal to the
 agent's discount the progress term is potential-based (potential -k * d), which leaves the
 optimal policy unchanged (Ng, Harada & Russell, 1999); with gamma = 1 it is a plain progress
 reward k * (d - d'), which does favour approaching the goal.  The proximity term is the
@@ -25,6 +25,8 @@ from typing import Any, Tuple
 
 import numpy as np
 
+from .path_distance import PathDistance
+
 
 @dataclass(frozen=True)
 class TrainingReward:
@@ -36,6 +38,8 @@ class TrainingReward:
     """gamma of the progress term."""
     running_scale: float = 1.0
     """Factor on the paper's running term v - |omega| (non-terminal steps)."""
+    step_penalty: float = 0.0
+    """Subtracted on every non-terminal step: standing still is no longer free."""
     proximity: float = 0.0
     """c of the proximity term (0 = off)."""
     proximity_range: float = 1.0
@@ -44,16 +48,19 @@ class TrainingReward:
     """Laser sectors at the start of the state."""
     sector_range_scale: float = 10.0
     """Range (m) that the state's sector values are divided by."""
+    path_distance: bool = False
+    """The progress term measures d along the shortest collision-free path (:mod:`drl_nav.env.path_distance`)
+    instead of the straight line; needs the simulator (in-process training)."""
 
     @property
     def is_paper_reward(self) -> bool:
         """True when every term is off and the running scale is 1: the training reward is the paper's."""
-        return not self.progress and not self.proximity and self.running_scale == 1.0
+        return not (self.progress or self.proximity or self.step_penalty) and self.running_scale == 1.0
 
     def __call__(self, reward: float, terminated: bool, distance_before: float, distance_after: float,
                  state_after: Any = None) -> float:
         if not terminated:  # goal and collision rewards stay; the running term v - |omega| is scaled
-            reward = reward * self.running_scale
+            reward = reward * self.running_scale - self.step_penalty
         reward += self.progress * (distance_before - self.progress_gamma * distance_after)
         if self.proximity and state_after is not None and not terminated:
             nearest = float(np.min(np.asarray(state_after)[: self.n_sectors])) * self.sector_range_scale
@@ -74,12 +81,24 @@ class ProgressShaping:
 
     def reset(self, seed=None) -> Tuple[np.ndarray, dict]:
         obs, info = self.env.reset(seed=seed)
-        self._distance = float(info["distance_to_goal"])
+        self._path = None
+        if self.reward.path_distance:
+            sim = self.env.simulator
+            grid = sim.world.grid
+            self._path = PathDistance(sim.blocked, grid.resolution, grid.origin[:2], sim.episode.goal[:2],
+                                      sim.config.robot.radius)
+        self._distance = self._goal_distance(info)
         return obs, info
+
+    def _goal_distance(self, info: dict) -> float:
+        if self._path is None:
+            return float(info["distance_to_goal"])
+        pose = self.env.simulator.pose
+        return self._path(pose.x, pose.y)
 
     def step(self, action) -> Tuple[np.ndarray, float, bool, bool, dict]:
         obs, reward, terminated, truncated, info = self.env.step(action)
-        distance = float(info["distance_to_goal"])
+        distance = self._goal_distance(info)
         info["paper_reward"] = reward
         shaped = self.reward(reward, terminated, self._distance, distance, obs)
         self._distance = distance

@@ -1,0 +1,96 @@
+"""Path distance to the goal: the length of the shortest collision-free route, for training-time shaping.
+
+The straight-line distance d is a poor guide behind a wall: every step of the detour makes d grow, so a
+progress reward k * (d - d') punishes exactly the route that reaches the goal, and an agent learns to stop
+in front of the wall.  Training may use the path distance instead: a distance field over the episode's map
+(boxes included, inflated by the robot radius), computed once per episode on a coarser grid.  It is
+privileged information of the simulator, used only in the training reward: the agents never see it.
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import cv2
+import numpy as np
+
+from ..sim.geometry import inflate
+
+_SQRT2 = math.sqrt(2.0)
+
+
+def distance_field(free: np.ndarray, goal_rc: Sequence[int], cell: float) -> np.ndarray:
+    """Per cell, the 8-connected path length (m) through ``free`` cells to ``goal_rc`` (``inf``: no path).
+
+    Vectorised Bellman-Ford: every sweep relaxes each cell from its 8 neighbours, until nothing changes.
+    """
+    height, width = free.shape
+    dist = np.full((height + 2, width + 2), np.inf)
+    blocked = np.ones_like(dist, dtype=bool)
+    blocked[1:-1, 1:-1] = ~free
+    r, c = int(goal_rc[0]) + 1, int(goal_rc[1]) + 1
+    dist[r, c] = 0.0
+    inner = dist[1:-1, 1:-1]
+    shifts = [(dr, dc, cell * (_SQRT2 if dr and dc else 1.0))
+              for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+    for _ in range(4 * (height + width)):
+        best = inner.copy()
+        for dr, dc, cost in shifts:
+            np.minimum(best, dist[1 + dr:height + 1 + dr, 1 + dc:width + 1 + dc] + cost, out=best)
+        best[blocked[1:-1, 1:-1]] = np.inf
+        best[r - 1, c - 1] = 0.0
+        if np.array_equal(best, inner):
+            break
+        inner[...] = best
+    return dist[1:-1, 1:-1].copy()
+
+
+class PathDistance:
+    """Path distance (m) from any point of one episode's map to its goal (see the module docstring)."""
+
+    def __init__(self, blocked: np.ndarray, resolution: float, origin_xy: Sequence[float], goal_xy: Sequence[float],
+                 robot_radius: float, cell: float = 0.1) -> None:
+        factor = max(1, int(round(cell / resolution)))
+        free_fine = ~inflate(blocked, robot_radius / resolution)
+        h, w = (free_fine.shape[0] // factor) * factor, (free_fine.shape[1] // factor) * factor
+        # A coarse cell is free when any of its fine cells is: narrow passages stay open.
+        free = free_fine[:h, :w].reshape(h // factor, factor, w // factor, factor).any(axis=(1, 3))
+        self.cell = resolution * factor
+        self.origin = (float(origin_xy[0]), float(origin_xy[1]))
+        self.goal = (float(goal_xy[0]), float(goal_xy[1]))
+        goal_rc = self._cell_of(*self.goal, shape=free.shape)
+        free[goal_rc] = True
+        self.field = distance_field(free, goal_rc, self.cell)
+        # Cells the footprint's centre cannot reach (next to walls) take their nearest finite neighbour's value.
+        finite = np.isfinite(self.field)
+        if finite.any() and not finite.all():
+            _, labels = cv2.distanceTransformWithLabels((~finite).astype(np.uint8), cv2.DIST_L2, 5,
+                                                        labelType=cv2.DIST_LABEL_PIXEL)
+            values = np.zeros(labels.max() + 1)
+            values[labels[finite]] = self.field[finite]
+            self.field = np.where(finite, self.field, values[labels])
+
+    def _cell_of(self, x: float, y: float, shape=None) -> tuple:
+        shape = shape if shape is not None else self.field.shape
+        row = min(max(int((y - self.origin[1]) // self.cell), 0), shape[0] - 1)
+        col = min(max(int((x - self.origin[0]) // self.cell), 0), shape[1] - 1)
+        return row, col
+
+    def __call__(self, x: float, y: float) -> float:
+        """Path distance from (x, y) to the goal, m: the field interpolated bilinearly between cell centres (so
+        that it changes smoothly as the robot moves), and the straight line within two cells of the goal."""
+        straight = math.hypot(x - self.goal[0], y - self.goal[1])
+        if straight <= 2.0 * self.cell:
+            return straight
+        fx = (x - self.origin[0]) / self.cell - 0.5
+        fy = (y - self.origin[1]) / self.cell - 0.5
+        height, width = self.field.shape
+        c0 = min(max(int(math.floor(fx)), 0), width - 2)
+        r0 = min(max(int(math.floor(fy)), 0), height - 2)
+        tx = min(max(fx - c0, 0.0), 1.0)
+        ty = min(max(fy - r0, 0.0), 1.0)
+        f = self.field[r0:r0 + 2, c0:c0 + 2]
+        value = (f[0, 0] * (1 - tx) + f[0, 1] * tx) * (1 - ty) + (f[1, 0] * (1 - tx) + f[1, 1] * tx) * ty
+        if not math.isfinite(value):  # no route at all (cannot happen for a drawn episode): the straight line
+            return straight
+        return max(float(value), straight)
