@@ -121,7 +121,8 @@ def test_the_three_variants_differ_only_in_the_encoder():
     assert kinds == {"td3": CurrentStateEncoder, "gru_td3": GRUEncoder, "gru_attention_td3": GRUAttentionEncoder}
     heads = {name: [tuple(p.shape) for p in lr.critic.head.parameters()] for name, lr in learners.items()}
     memory = {"td3": 0, "gru_td3": 64, "gru_attention_td3": 64}
-    for name, shapes in heads.items():  # identical heads apart from the width of the joined memory summary (in: 25 features + 2 actions)
+    # Identical heads apart from the width of the joined memory summary (input: 25 features + 2 actions).
+    for name, shapes in heads.items():
         width = 128 + memory[name]
         assert shapes == [(2, 27, 128), (2, 1, 128), (2, width, 128), (2, 1, 128), (2, 128, 1), (2, 1, 1)]
     assert learners["td3"].history_length == 1

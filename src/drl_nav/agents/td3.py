@@ -22,11 +22,12 @@ from drl_nav.agents.networks import Actor, TwinCritic
 from drl_nav.agents.replay import ReplaySample
 from drl_nav.config import build_config, config_to_dict
 
+_RECURRENT_KEYS = ("hidden_sizes", "navigation_features", "history_length", "gru_hidden", "share_critic_encoder",
+                   "share_actor_encoder")
 ARCHITECTURE_KEYS = {
     "td3": ("hidden_sizes", "navigation_features"),
-    "gru_td3": ("hidden_sizes", "navigation_features", "history_length", "gru_hidden", "share_critic_encoder", "share_actor_encoder"),
-    "gru_attention_td3": ("hidden_sizes", "navigation_features", "history_length", "gru_hidden", "attention_size", "share_critic_encoder",
-                          "share_actor_encoder"),
+    "gru_td3": _RECURRENT_KEYS,
+    "gru_attention_td3": _RECURRENT_KEYS + ("attention_size",),
 }
 """Per agent, the config fields that must match between a checkpoint and the learner it is loaded into."""
 
