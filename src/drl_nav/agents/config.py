@@ -37,10 +37,10 @@ class AgentConfig:
     goal distance log-spread, x -> 1 + log(max(x, 0.01)) / log(100), and the goal angle as sin and cos.  The
     paper's state squeezes what decides collisions and arrival into a sliver of [0, 1] (obstacles at 0.25 m
     and 0.5 m differ by 0.025, a goal 10 degrees off by 0.03); False: the networks read the state as it is."""
-    actor_lr: float = 3e-4
-    """Adam learning rate of the actor."""
-    critic_lr: float = 3e-4
-    """Adam learning rate of the twin critic."""
+    actor_lr: float = 1e-3
+    """Adam learning rate of the actor (TD3 paper: 1e-3; 3e-4 was tried and learned about half as fast)."""
+    critic_lr: float = 1e-3
+    """Adam learning rate of the twin critic (TD3 paper: 1e-3)."""
     gamma: float = 0.99
     """Discount factor."""
     tau: float = 0.005
