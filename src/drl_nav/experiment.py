@@ -21,7 +21,10 @@ SUMMARY_METRICS = ("success_rate", "collision_rate", "timeout_rate", "mean_retur
 def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds: str = "test1,test2,test3",
                    epochs: Optional[int] = None, epoch_steps: Optional[int] = None,
                    config_path: Optional[str] = None, episodes: Optional[int] = None) -> Dict[str, dict]:
-    """Train each agent with each seed (resuming finished or interrupted runs), evaluate, aggregate."""
+    """Train each agent with each seed (resuming finished or interrupted runs), evaluate, aggregate.
+
+    A seed whose checkpoints were already evaluated with the same worlds and episodes is not evaluated again,
+    so seeds can be run by separate processes and aggregated by a last call over all of them."""
     per_seed: Dict[int, dict] = {}
     for seed in seeds:
         models = []
@@ -30,9 +33,13 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
             train_from_cli(agent=agent, world="train", seed=seed, out=run_dir, epochs=epochs,
                            epoch_steps=epoch_steps, resume=True, config_path=config_path, progress=False)
             models.append(run_dir)
-        per_seed[seed] = evaluate(models, worlds=worlds, episodes=episodes,
-                                  out=os.path.join(out, "eval", "seed_%d" % seed), baseline=False, progress=False,
-                                  print_table=False)
+        eval_dir = os.path.join(out, "eval", "seed_%d" % seed)
+        per_seed[seed] = cached_metrics(eval_dir, models, worlds, episodes)
+        if per_seed[seed] is None:
+            per_seed[seed] = evaluate(models, worlds=worlds, episodes=episodes, out=eval_dir, baseline=False,
+                                      progress=False, print_table=False)
+            with open(os.path.join(eval_dir, "evaluated.json"), "w") as handle:
+                json.dump(_eval_key(models, worlds, episodes), handle)
     summary = summarise(per_seed)
     with open(os.path.join(out, "experiment.json"), "w") as handle:
         json.dump({"seeds": list(seeds), "agents": list(agents), "summary": summary}, handle, indent=2)
@@ -41,6 +48,27 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
         handle.write(text)
     print(text)
     return summary
+
+
+def _eval_key(models: Sequence[str], worlds: str, episodes: Optional[int]) -> dict:
+    """What an evaluation depends on: the checkpoints (by modification time), the worlds and the episodes."""
+    stamps = {}
+    for run_dir in models:
+        path = os.path.join(run_dir, "checkpoints", "best.pt")
+        stamps[run_dir] = os.path.getmtime(path) if os.path.exists(path) else None
+    return {"models": stamps, "worlds": worlds, "episodes": episodes}
+
+
+def cached_metrics(eval_dir: str, models: Sequence[str], worlds: str, episodes: Optional[int]) -> Optional[dict]:
+    """The metrics of an earlier evaluation of exactly these checkpoints, worlds and episodes, else None."""
+    try:
+        with open(os.path.join(eval_dir, "evaluated.json")) as handle:
+            if json.load(handle) != _eval_key(models, worlds, episodes):
+                return None
+        with open(os.path.join(eval_dir, "metrics.json")) as handle:
+            return json.load(handle)
+    except (OSError, ValueError):
+        return None
 
 
 def summarise(per_seed: Dict[int, dict]) -> Dict[str, dict]:

@@ -45,6 +45,13 @@ def test_experiment_trains_and_evaluates_each_seed(tmp_path):
     summary = json.loads((out / "experiment.json").read_text())["summary"]
     assert summary["td3"]["test1"]["success_rate"][2] == 2  # two seeds aggregated
     assert "±" in text and (out / "runs" / "td3" / "seed_1" / "log.csv").is_file()
+    # A second call over more seeds reuses what is done: seed 0's evaluation is not repeated.
+    metrics = out / "eval" / "seed_0" / "metrics.json"
+    stamp = metrics.stat().st_mtime_ns
+    run("experiment", "--agents", "td3", "--seeds", "0,2", "--epochs", 1, "--epoch-steps", 150,
+        "--world", "test1", "--episodes", 2, "--config", recipe, "--out", out)
+    assert metrics.stat().st_mtime_ns == stamp
+    assert json.loads((out / "experiment.json").read_text())["seeds"] == [0, 2]
 
 
 def test_bench_sim_prints_ticks_per_second():
