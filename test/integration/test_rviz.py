@@ -62,8 +62,10 @@ def test_rviz_shows_map_scan_robot_path_and_goal(roscore, xvfb, tmp_path):
     from drl_nav.agents.config import AgentConfig
     from drl_nav.agents.td3 import TD3
 
-    model = tmp_path / "gru_att.pt"  # untrained: it drives, if not well
-    TD3(AgentConfig(agent="gru_attention_td3"), 24, 2, seed=0).save(str(model))
+    model = REPO_ROOT / "models" / "gru_attention_td3"  # the shipped model
+    if not (model / "MANIFEST").is_file():  # none shipped (a fork without models/): an untrained one drives too
+        model = tmp_path / "gru_att.pt"
+        TD3(AgentConfig(agent="gru_attention_td3"), 24, 2, seed=0).save(str(model))
     roscore.env.update(DISPLAY=xvfb, LIBGL_ALWAYS_SOFTWARE="1")
     launch = roscore.launch("test.launch", dict(world="test2", model=model, episodes=0, rviz=True))
     roscore.wait_for_node("/rviz", timeout=60)
