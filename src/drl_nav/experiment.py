@@ -1,7 +1,7 @@
 """``python -m drl_nav experiment``: every agent x every seed, trained and evaluated, reported as mean ± sd.
 
     DIR/runs/<agent>/seed_<S>/        one training run each (``python -m drl_nav train``)
-    DIR/eval/seed_<S>/                the evaluation of that seed's agents (``python -m drl_nav evaluate``)
+    DIR/eval/seed_<S>/<agent>/        the evaluation of that run (``python -m drl_nav evaluate``)
     DIR/experiment.json, .md          per agent and world: mean and sd over seeds of each metric
 """
 from __future__ import annotations
@@ -23,23 +23,23 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
                    config_path: Optional[str] = None, episodes: Optional[int] = None) -> Dict[str, dict]:
     """Train each agent with each seed (resuming finished or interrupted runs), evaluate, aggregate.
 
-    A seed whose checkpoints were already evaluated with the same worlds and episodes is not evaluated again,
-    so seeds can be run by separate processes and aggregated by a last call over all of them."""
+    A run whose checkpoint was already evaluated with the same worlds and episodes is not evaluated again, so
+    seeds and agents can be run by separate processes and aggregated by a last call over all of them."""
     per_seed: Dict[int, dict] = {}
     for seed in seeds:
-        models = []
+        per_seed[seed] = {}
         for agent in agents:
             run_dir = os.path.join(out, "runs", agent, "seed_%d" % seed)
             train_from_cli(agent=agent, world="train", seed=seed, out=run_dir, epochs=epochs,
                            epoch_steps=epoch_steps, resume=True, config_path=config_path, progress=False)
-            models.append(run_dir)
-        eval_dir = os.path.join(out, "eval", "seed_%d" % seed)
-        per_seed[seed] = cached_metrics(eval_dir, models, worlds, episodes)
-        if per_seed[seed] is None:
-            per_seed[seed] = evaluate(models, worlds=worlds, episodes=episodes, out=eval_dir, baseline=False,
-                                      progress=False, print_table=False)
-            with open(os.path.join(eval_dir, "evaluated.json"), "w") as handle:
-                json.dump(_eval_key(models, worlds, episodes), handle)
+            eval_dir = os.path.join(out, "eval", "seed_%d" % seed, agent)
+            metrics = cached_metrics(eval_dir, [run_dir], worlds, episodes)
+            if metrics is None:
+                metrics = evaluate([run_dir], worlds=worlds, episodes=episodes, out=eval_dir, baseline=False,
+                                   progress=False, print_table=False)
+                with open(os.path.join(eval_dir, "evaluated.json"), "w") as handle:
+                    json.dump(_eval_key([run_dir], worlds, episodes), handle)
+            per_seed[seed].update(metrics)
     summary = summarise(per_seed)
     with open(os.path.join(out, "experiment.json"), "w") as handle:
         json.dump({"seeds": list(seeds), "agents": list(agents), "summary": summary}, handle, indent=2)

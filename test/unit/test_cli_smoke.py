@@ -46,7 +46,7 @@ def test_experiment_trains_and_evaluates_each_seed(tmp_path):
     assert summary["td3"]["test1"]["success_rate"][2] == 2  # two seeds aggregated
     assert "±" in text and (out / "runs" / "td3" / "seed_1" / "log.csv").is_file()
     # A second call over more seeds reuses what is done: seed 0's evaluation is not repeated.
-    metrics = out / "eval" / "seed_0" / "metrics.json"
+    metrics = out / "eval" / "seed_0" / "td3" / "metrics.json"
     stamp = metrics.stat().st_mtime_ns
     run("experiment", "--agents", "td3", "--seeds", "0,2", "--epochs", 1, "--epoch-steps", 150,
         "--world", "test1", "--episodes", 2, "--config", recipe, "--out", out)
