@@ -13,6 +13,7 @@
   <arg name="mode" default="realtime" doc="realtime: the world ticks on a timer (watchable); lockstep: each command advances one control period (fast)."/>
   <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as possible."/>
   <arg name="seed" default="0" doc="Seed of the first episode; later ones continue the world's RNG stream."/>
+  <arg name="episode_seeds" default="[]" doc="YAML list of the seeds of the first episodes, e.g. [3, 7, 11] (each as NavEnv.reset(seed=s)); [] = use seed."/>
   <arg name="max_steps" default="0" doc="Episode step limit (agent actions); 0 = the world's scenario.max_steps."/>
   <arg name="noise_std" default="0.0" doc="Laser range noise standard deviation, m."/>
   <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>
@@ -26,6 +27,7 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="max_episodes" value="$(arg episodes)"/>
+    <arg name="episode_seeds" value="$(arg episode_seeds)"/>
     <arg name="max_steps" value="$(arg max_steps)"/>
     <arg name="noise_std" value="$(arg noise_std)"/>
     <arg name="dropout" value="$(arg dropout)"/>

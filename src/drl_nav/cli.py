@@ -72,7 +72,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     models = [m for group in args.model for m in group.split(",") if m]
     evaluate(models, worlds=args.world, episodes=args.episodes, seed=args.seed, noise_std=args.noise_std,
              dropout=args.dropout, record_bags=args.record_bags, out=args.out, baseline=not args.no_baseline,
-             noise_sweep_episodes=args.noise_sweep, progress=not args.no_progress)
+             noise_sweep_episodes=args.noise_sweep, progress=not args.no_progress, ros=args.ros)
     print("Report, figures and metrics: %s" % args.out)
     return 0
 
@@ -181,6 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--noise-std", type=float, default=None, help="laser range noise sigma for every episode, m")
     ev.add_argument("--dropout", type=float, default=None, help="laser dropout probability for every episode")
     ev.add_argument("--record-bags", action="store_true", help="write OUT/bags/<agent>/<world>/episode_XXX.bag")
+    ev.add_argument("--ros", action="store_true",
+                    help="play the learned agents' episodes through the real nodes (a private roscore, test.launch "
+                         "in lockstep) instead of in-process; DWA still runs in-process")
     ev.add_argument("--noise-sweep", type=int, default=0, metavar="N",
                     help="also run the noise study with N episodes per setting")
     ev.add_argument("--no-baseline", action="store_true", help="leave out the DWA baseline row")

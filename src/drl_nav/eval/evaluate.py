@@ -58,6 +58,7 @@ def evaluate(
     protocol: ProtocolConfig = None,
     dwa_config: DWAConfig = None,
     torch_threads: Optional[int] = 1,
+    ros: bool = False,
 ) -> Metrics:
     """Evaluate ``models`` (model directories, checkpoints, or 'dwa') in ``worlds``; return the metrics.
 
@@ -67,7 +68,8 @@ def evaluate(
     flags: ``baseline`` adds the DWA planner when it is not among the models; ``noise_sweep_episodes``
     > 0 also runs the noise sweep on the first random world (else the first world) with that many
     episodes per setting; ``max_steps`` overrides the worlds' step limits (for quick runs); torch runs
-    on ``torch_threads`` threads (small networks are fastest on one).
+    on ``torch_threads`` threads (small networks are fastest on one); ``ros`` plays the learned agents'
+    episodes through the real nodes (:mod:`drl_nav.ros.ros_eval`; DWA has no node and runs in-process).
 
     Writes ``metrics.json`` ({agent: {world: {...}}}), ``metrics.csv``, ``episodes.csv``,
     ``trajectories.json``, ``run.json`` (the settings), the figures and ``report.md`` into ``out``,
@@ -87,18 +89,30 @@ def evaluate(
 
     records: List[EpisodeRecord] = []
     envs = None
-    for world in loaded.values():
-        envs = WorldEnvs(world, max_steps=max_steps)
-        plan = episode_plan(world, episodes, seed, noise_std, dropout, protocol)
-        for agent in agents:
-            done = [run_episode(envs, agent.policy, spec,
-                                bag_path(out, agent.name, world.name, spec.index) if record_bags else None)
-                    for spec in plan]
-            records += done
-            if progress:
-                successes = sum(r.success for r in done)
-                print("evaluate: %s in %s: %d/%d reached the goal" % (agent.label, world.name, successes, len(done)),
-                      file=sys.stderr)
+    session = None
+    if ros:
+        from ..ros.ros_eval import RosEvaluation  # the only path of evaluate that needs rospy
+
+        session = RosEvaluation().__enter__()
+    try:
+        for world in loaded.values():
+            envs = WorldEnvs(world, max_steps=max_steps)
+            plan = episode_plan(world, episodes, seed, noise_std, dropout, protocol)
+            for agent in agents:
+                if session is not None and agent.kind != DWA_SPEC:
+                    done = session.run(envs, agent, plan)
+                else:
+                    done = [run_episode(envs, agent.policy, spec,
+                                        bag_path(out, agent.name, world.name, spec.index) if record_bags else None)
+                            for spec in plan]
+                records += done
+                if progress:
+                    successes = sum(r.success for r in done)
+                    print("evaluate: %s in %s: %d/%d reached the goal"
+                          % (agent.label, world.name, successes, len(done)), file=sys.stderr)
+    finally:
+        if session is not None:
+            session.__exit__(None, None, None)
     metrics = collect_metrics(records)
     write_json(os.path.join(out, "metrics.json"), metrics)
     write_metrics_csv(os.path.join(out, "metrics.csv"), metrics)
