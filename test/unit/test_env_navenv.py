@@ -269,3 +269,6 @@ def test_training_reward_proximity_term_grows_as_the_nearest_sector_closes_in():
     plain = TrainingReward(progress=10.0, progress_gamma=1.0)
     assert plain(0.5, False, 3.0, 2.9) == pytest.approx(0.5 + 1.0)
     assert TrainingReward().is_paper_reward and not plain.is_paper_reward
+    charged = TrainingReward(step_penalty=0.2)
+    assert charged(0.0, False, 1.0, 1.0) == pytest.approx(-0.2) and charged(80.0, True, 1.0, 1.0) == 80.0
+    assert not charged.is_paper_reward

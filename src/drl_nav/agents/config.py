@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from drl_nav.env.shaping import TrainingReward
+
 AGENT_NAMES: Tuple[str, ...] = ("td3", "gru_td3", "gru_attention_td3")
 """The three compared agents; they differ only in the history encoder."""
 
@@ -131,13 +133,12 @@ class TrainerConfig:
             raise ValueError("progress_distance must be 'path' or 'euclidean', got '%s'" % self.progress_distance)
 
     def training_reward(self, agent_gamma: float, n_sectors: int = 20, sector_range_scale: float = 10.0,
-                        path_available: bool = True):
+                        path_available: bool = True) -> TrainingReward:
         """The :class:`drl_nav.env.shaping.TrainingReward` of this schedule (gamma None: the agent's)."""
-        from drl_nav.env.shaping import TrainingReward
         gamma = agent_gamma if self.progress_gamma is None else float(self.progress_gamma)
         return TrainingReward(progress=self.progress_shaping, progress_gamma=gamma,
-                              running_scale=self.running_reward_scale, proximity=self.proximity_penalty,
-                              step_penalty=self.step_penalty,
-                              proximity_range=self.proximity_range, n_sectors=n_sectors,
+                              running_scale=self.running_reward_scale, step_penalty=self.step_penalty,
+                              proximity=self.proximity_penalty, proximity_range=self.proximity_range,
+                              n_sectors=n_sectors,
                               sector_range_scale=sector_range_scale,
                               path_distance=self.progress_distance == "path" and path_available)
