@@ -72,7 +72,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     models = [m for group in args.model for m in group.split(",") if m]
     evaluate(models, worlds=args.world, episodes=args.episodes, seed=args.seed, noise_std=args.noise_std,
              dropout=args.dropout, record_bags=args.record_bags, out=args.out, baseline=not args.no_baseline,
-             noise_sweep_episodes=args.noise_sweep, progress=not args.no_progress, ros=args.ros)
+             noise_sweep_episodes=args.noise_sweep, progress=not args.no_progress, ros=args.ros, jobs=args.jobs)
     print("Report, figures and metrics: %s" % args.out)
     return 0
 
@@ -103,7 +103,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
     run_experiment([a for a in args.agents.split(",") if a], [int(s) for s in args.seeds.split(",") if s],
                    args.out, worlds=args.world, epochs=args.epochs, epoch_steps=args.epoch_steps,
-                   config_path=args.config, episodes=args.episodes)
+                   config_path=args.config, episodes=args.episodes, jobs=args.jobs)
     return 0
 
 
@@ -120,9 +120,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print("\n== 2. The paper's test protocol: %s and the DWA baseline ==" % (
         ", ".join(os.path.basename(m) for m in models) or "no shipped models yet"))
     evaluate(models + ["dwa"], worlds="test1,test2,test3", record_bags=True, out=os.path.join(out, "eval"),
-             progress=False, noise_sweep_episodes=args.noise_sweep)
+             progress=False, noise_sweep_episodes=args.noise_sweep, jobs=args.jobs)
     print("\nDemo output (report.md, figures, rosbags): %s" % out)
     return 0
+
+
+JOBS_HELP = "worker processes for the in-process test episodes (default 0: one per CPU core)"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -186,6 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "in lockstep) instead of in-process; DWA still runs in-process")
     ev.add_argument("--noise-sweep", type=int, default=0, metavar="N",
                     help="also run the noise study with N episodes per setting")
+    ev.add_argument("--jobs", type=int, default=0, help=JOBS_HELP)
     ev.add_argument("--no-baseline", action="store_true", help="leave out the DWA baseline row")
     ev.add_argument("--no-progress", action="store_true", help="no progress output")
     ev.add_argument("--out", required=True, help="output directory")
@@ -199,6 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--epoch-steps", type=int, default=None, help="env steps per epoch (default: the recipe's)")
     ex.add_argument("--episodes", type=int, default=None, help="evaluation episodes per world (default: protocol)")
     ex.add_argument("--config", default=None, help="recipe YAML, as for train")
+    ex.add_argument("--jobs", type=int, default=0, help=JOBS_HELP)
     ex.add_argument("--out", required=True, help="experiment directory (runs resume if present)")
     ex.set_defaults(func=cmd_experiment)
 
@@ -208,6 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--seconds", type=float, default=4.0, help="wall seconds to drive (default: 4)")
     demo.add_argument("--noise-sweep", type=int, default=0, metavar="N",
                       help="also run the noise study with N test1 episodes per setting (default: off)")
+    demo.add_argument("--jobs", type=int, default=0, help=JOBS_HELP)
     demo.set_defaults(func=cmd_demo)
     return parser
 

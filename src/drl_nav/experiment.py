@@ -20,11 +20,13 @@ SUMMARY_METRICS = ("success_rate", "collision_rate", "timeout_rate", "mean_retur
 
 def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds: str = "test1,test2,test3",
                    epochs: Optional[int] = None, epoch_steps: Optional[int] = None,
-                   config_path: Optional[str] = None, episodes: Optional[int] = None) -> Dict[str, dict]:
+                   config_path: Optional[str] = None, episodes: Optional[int] = None,
+                   jobs: Optional[int] = 1) -> Dict[str, dict]:
     """Train each agent with each seed (resuming finished or interrupted runs), evaluate, aggregate.
 
     A run whose checkpoint was already evaluated with the same worlds and episodes is not evaluated again, so
-    seeds and agents can be run by separate processes and aggregated by a last call over all of them."""
+    seeds and agents can be run by separate processes and aggregated by a last call over all of them.
+    ``jobs``: worker processes of each evaluation (0 or None: one per core)."""
     per_seed: Dict[int, dict] = {}
     for seed in seeds:
         per_seed[seed] = {}
@@ -36,7 +38,7 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
             metrics = cached_metrics(eval_dir, [run_dir], worlds, episodes)
             if metrics is None:
                 metrics = evaluate([run_dir], worlds=worlds, episodes=episodes, out=eval_dir, baseline=False,
-                                   progress=False, print_table=False)
+                                   progress=False, print_table=False, jobs=jobs)
                 with open(os.path.join(eval_dir, "evaluated.json"), "w") as handle:
                     json.dump(_eval_key([run_dir], worlds, episodes), handle)
             per_seed[seed].update(metrics)

@@ -13,11 +13,11 @@ from typing import Dict, List, Optional, Sequence, Union
 
 from ..config import config_to_dict
 from ..sim.world import World
-from .bags import bag_path
 from .dwa import DWAConfig
 from .figures import make_figures
 from .metrics import Metrics, collect_metrics
 from .noise import sweep_agents, write_noise_outputs
+from .parallel import EpisodePlayer, play_tasks, resolve_jobs, split_plan
 from .policies import DWA_SPEC, EvaluatedAgent, load_agents
 from .protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
 from .records import EpisodeRecord
@@ -29,7 +29,6 @@ from .report import (
     write_report,
     write_trajectories,
 )
-from .runner import WorldEnvs, run_episode
 
 DEFAULT_WORLDS = ("test1", "test2", "test3")
 
@@ -59,6 +58,7 @@ def evaluate(
     dwa_config: DWAConfig = None,
     torch_threads: Optional[int] = 1,
     ros: bool = False,
+    jobs: Optional[int] = 1,
 ) -> Metrics:
     """Evaluate ``models`` (model directories, checkpoints, or 'dwa') in ``worlds``; return the metrics.
 
@@ -87,29 +87,38 @@ def evaluate(
     loaded = _load_worlds(split_worlds(worlds))
     os.makedirs(out, exist_ok=True)
 
+    jobs = resolve_jobs(jobs)
+    player = EpisodePlayer(agents, max_steps, loaded)
+    bag_dir = out if record_bags else None
+    plans = {name: episode_plan(world, episodes, seed, noise_std, dropout, protocol) for name, world in loaded.items()}
+    # Every (world, agent) plan, in chunks; over ROS the learned agents' plans run in the session below.
+    tasks, groups = [], []
+    for name, world in loaded.items():
+        for index, agent in enumerate(agents):
+            if ros and agent.kind != DWA_SPEC:
+                groups.append((name, index, None))
+                continue
+            chunks = split_plan(index, world.path, plans[name], jobs, bag_dir)
+            groups.append((name, index, range(len(tasks), len(tasks) + len(chunks))))
+            tasks += chunks
+    played = play_tasks(tasks, player, specs, jobs, dwa_config, torch_threads)
     records: List[EpisodeRecord] = []
-    envs = None
     session = None
     if ros:
         from ..ros.ros_eval import RosEvaluation  # the only path of evaluate that needs rospy
 
         session = RosEvaluation().__enter__()
     try:
-        for world in loaded.values():
-            envs = WorldEnvs(world, max_steps=max_steps)
-            plan = episode_plan(world, episodes, seed, noise_std, dropout, protocol)
-            for agent in agents:
-                if session is not None and agent.kind != DWA_SPEC:
-                    done = session.run(envs, agent, plan)
-                else:
-                    done = [run_episode(envs, agent.policy, spec,
-                                        bag_path(out, agent.name, world.name, spec.index) if record_bags else None)
-                            for spec in plan]
-                records += done
-                if progress:
-                    successes = sum(r.success for r in done)
-                    print("evaluate: %s in %s: %d/%d reached the goal"
-                          % (agent.label, world.name, successes, len(done)), file=sys.stderr)
+        for name, index, chunk_range in groups:
+            agent = agents[index]
+            if chunk_range is None:
+                done = session.run(player.envs(loaded[name].path), agent, plans[name])
+            else:
+                done = [record for i in chunk_range for record in played[i]]
+            records += done
+            if progress:
+                print("evaluate: %s in %s: %d/%d reached the goal"
+                      % (agent.label, name, sum(r.success for r in done), len(done)), file=sys.stderr)
     finally:
         if session is not None:
             session.__exit__(None, None, None)
@@ -122,12 +131,13 @@ def evaluate(
                                                                dropout, record_bags, max_steps, protocol,
                                                                dwa_config))
     if figures:
-        env = envs.get(0.0, 0.0)
+        env = player.envs(next(iter(loaded.values())).path).get(0.0, 0.0)
         make_figures(out, records, agents, loaded, goal_tolerance=env.config.goal_tolerance,
                      robot_radius=env.sim_config.robot.radius)
     if noise_sweep_episodes > 0:
         target = next((w for w in loaded.values() if not is_fixed_world(w)), next(iter(loaded.values())))
-        results = sweep_agents(agents, target, noise_sweep_episodes, seed, max_steps=max_steps, progress=progress)
+        results = sweep_agents(agents, target, noise_sweep_episodes, seed, max_steps=max_steps, progress=progress,
+                               jobs=jobs, models=specs, dwa_config=dwa_config, torch_threads=torch_threads)
         write_noise_outputs(out, agents, target, noise_sweep_episodes, seed, results)
     write_report(out)
     if print_table:

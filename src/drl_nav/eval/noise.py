@@ -7,11 +7,12 @@ from typing import Any, Dict, List, Optional, Sequence
 
 from ..sim.world import World
 from .charts import plot_noise_robustness
+from .dwa import DWAConfig
 from .metrics import summarise
+from .parallel import EpisodePlayer, play_tasks, resolve_jobs, split_plan
 from .policies import EvaluatedAgent, load_agents
 from .protocol import DEFAULT_EVAL_SEED, episode_plan
 from .report import write_json, write_report
-from .runner import WorldEnvs, run_episode
 
 NOISE_LEVELS = (0.0, 0.05, 0.1, 0.2)
 """Laser range noise sigma of the sweep, m."""
@@ -21,25 +22,37 @@ DROPOUT_LEVELS = (0.0, 0.05)
 
 def sweep_agents(agents: Sequence[EvaluatedAgent], world: World, episodes: int = 20, seed: int = DEFAULT_EVAL_SEED,
                  noise_levels: Sequence[float] = NOISE_LEVELS, dropouts: Sequence[float] = DROPOUT_LEVELS,
-                 max_steps: Optional[int] = None, progress: bool = False) -> Dict[str, List[Dict[str, Any]]]:
+                 max_steps: Optional[int] = None, progress: bool = False, jobs: int = 1,
+                 models: Optional[Sequence[str]] = None, dwa_config: Optional[DWAConfig] = None,
+                 torch_threads: Optional[int] = 1) -> Dict[str, List[Dict[str, Any]]]:
     """{agent: [{noise_std, dropout, success_rate, collision_rate, timeout_rate, mean_return, n_episodes}]}.
 
-    Every setting replays the same episode seeds, so only the sensor noise differs.
+    Every setting replays the same episode seeds, so only the sensor noise differs.  With ``jobs`` > 1 the
+    episodes are played by worker processes that load ``models`` (the arguments ``agents`` came from).
     """
-    envs = WorldEnvs(world, max_steps=max_steps)
-    results: Dict[str, List[Dict[str, Any]]] = {a.name: [] for a in agents}
+    if jobs > 1 and models is None:
+        raise ValueError("sweep_agents: jobs > 1 needs the model arguments the agents were loaded from")
+    player = EpisodePlayer(agents, max_steps, {world.name: world})
+    settings, tasks, ranges = [], [], []
     for dropout in dropouts:
         for sigma in noise_levels:
             plan = episode_plan(world, episodes, seed, noise_std=sigma, dropout=dropout)
-            for agent in agents:
-                summary = summarise([run_episode(envs, agent.policy, spec) for spec in plan])
-                results[agent.name].append({
-                    "noise_std": float(sigma), "dropout": float(dropout), "n_episodes": summary["n_episodes"],
-                    "success_rate": summary["success_rate"], "collision_rate": summary["collision_rate"],
-                    "timeout_rate": summary["timeout_rate"], "mean_return": summary["mean_return"]})
-                if progress:
-                    print("noise sweep %s sigma=%g dropout=%g: success %.0f %%" % (
-                        agent.name, sigma, dropout, 100 * summary["success_rate"]), file=sys.stderr)
+            for index, agent in enumerate(agents):
+                chunks = split_plan(index, world.path, plan, jobs)
+                settings.append((agent, sigma, dropout))
+                ranges.append(range(len(tasks), len(tasks) + len(chunks)))
+                tasks += chunks
+    played = play_tasks(tasks, player, models or [], jobs, dwa_config, torch_threads)
+    results: Dict[str, List[Dict[str, Any]]] = {a.name: [] for a in agents}
+    for (agent, sigma, dropout), chunk_range in zip(settings, ranges):
+        summary = summarise([record for i in chunk_range for record in played[i]])
+        results[agent.name].append({
+            "noise_std": float(sigma), "dropout": float(dropout), "n_episodes": summary["n_episodes"],
+            "success_rate": summary["success_rate"], "collision_rate": summary["collision_rate"],
+            "timeout_rate": summary["timeout_rate"], "mean_return": summary["mean_return"]})
+        if progress:
+            print("noise sweep %s sigma=%g dropout=%g: success %.0f %%" % (
+                agent.name, sigma, dropout, 100 * summary["success_rate"]), file=sys.stderr)
     return results
 
 
@@ -58,7 +71,7 @@ def write_noise_outputs(out: str, agents: Sequence[EvaluatedAgent], world: World
 def noise_sweep(models: Sequence[str], world: str = "test1", episodes: int = 20, seed: int = DEFAULT_EVAL_SEED,
                 noise_levels: Sequence[float] = NOISE_LEVELS, dropouts: Sequence[float] = DROPOUT_LEVELS,
                 out: Optional[str] = None, max_steps: Optional[int] = None, baseline: bool = True,
-                progress: bool = True) -> Dict[str, List[Dict[str, Any]]]:
+                progress: bool = True, jobs: int = 1) -> Dict[str, List[Dict[str, Any]]]:
     """Success rate vs laser noise sigma at each dropout rate, for every model and (``baseline``) DWA.
 
     With ``out``, writes ``noise.json`` and ``noise_robustness.png`` there, and rebuilds ``report.md``
@@ -67,7 +80,8 @@ def noise_sweep(models: Sequence[str], world: str = "test1", episodes: int = 20,
     specs = list(models) + (["dwa"] if baseline and "dwa" not in models else [])
     agents = load_agents(specs)
     loaded = World.load(world)
-    results = sweep_agents(agents, loaded, episodes, seed, noise_levels, dropouts, max_steps, progress)
+    results = sweep_agents(agents, loaded, episodes, seed, noise_levels, dropouts, max_steps, progress,
+                           jobs=resolve_jobs(jobs), models=specs)
     if out is not None:
         write_noise_outputs(out, agents, loaded, episodes, seed, results)
         if os.path.isfile(os.path.join(out, "metrics.json")):

@@ -1,0 +1,111 @@
+"""Play test episodes on several CPU cores: the same records as one process, in the same order.
+
+Every test episode is independent: ``NavEnv.reset(seed)`` draws its start, goal, boxes and noise stream,
+and each policy forgets the last episode on ``reset``.  So the episodes of an (agent, world) plan can be
+cut into chunks and played by worker processes in any order; the records are put back in plan order,
+and are identical to a one-process run (tested).
+
+Workers are started with ``spawn`` (a forked child of a process that has used torch's thread pool can
+hang), load the agents themselves from the model arguments, and keep their worlds' envs between chunks.
+"""
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+from ..sim.world import World
+from .bags import bag_path
+from .dwa import DWAConfig
+from .policies import DWA_SPEC, EvaluatedAgent, load_agents
+from .protocol import EpisodeSpec
+from .records import EpisodeRecord
+from .runner import WorldEnvs, run_episode
+
+
+@dataclass(frozen=True)
+class EpisodeTask:
+    """A chunk of one world's plan for one agent."""
+
+    agent: int
+    """Index of the agent in the list of model arguments."""
+    world: str
+    """Path of the world YAML."""
+    episodes: Tuple[EpisodeSpec, ...]
+    bag_dir: Optional[str] = None
+    """Write each episode's rosbag under this OUT directory (see :func:`drl_nav.eval.bags.bag_path`)."""
+
+
+class EpisodePlayer:
+    """Plays :class:`EpisodeTask` chunks with loaded agents; keeps one :class:`WorldEnvs` per world."""
+
+    def __init__(self, agents: Sequence[EvaluatedAgent], max_steps: Optional[int] = None,
+                 worlds: Optional[Dict[str, World]] = None) -> None:
+        self.agents = list(agents)
+        self.max_steps = max_steps
+        self._worlds = {w.path: w for w in (worlds or {}).values()}
+        self._envs: Dict[str, WorldEnvs] = {}
+
+    def envs(self, world_path: str) -> WorldEnvs:
+        if world_path not in self._envs:
+            world = self._worlds.get(world_path) or World.load(world_path)
+            self._envs[world_path] = WorldEnvs(world, max_steps=self.max_steps)
+        return self._envs[world_path]
+
+    def play(self, task: EpisodeTask) -> List[EpisodeRecord]:
+        envs = self.envs(task.world)
+        agent = self.agents[task.agent]
+        return [run_episode(envs, agent.policy, spec, None if task.bag_dir is None else
+                            bag_path(task.bag_dir, agent.name, envs.world.name, spec.index))
+                for spec in task.episodes]
+
+
+_WORKER: Optional[EpisodePlayer] = None
+
+
+def _start_worker(models: Sequence[str], dwa_config: Optional[DWAConfig], max_steps: Optional[int],
+                  torch_threads: Optional[int]) -> None:
+    global _WORKER
+    agents = load_agents(models, dwa_config=dwa_config)
+    if torch_threads is not None and any(a.kind != DWA_SPEC for a in agents):
+        import torch
+
+        torch.set_num_threads(int(torch_threads))
+    _WORKER = EpisodePlayer(agents, max_steps)
+
+
+def _play_in_worker(numbered: Tuple[int, EpisodeTask]) -> Tuple[int, List[EpisodeRecord]]:
+    assert _WORKER is not None, "worker not started"
+    return numbered[0], _WORKER.play(numbered[1])
+
+
+def resolve_jobs(jobs: Optional[int]) -> int:
+    """``jobs`` worker processes; 0 or None: one per CPU core."""
+    if jobs is None or jobs <= 0:
+        return max(1, os.cpu_count() or 1)
+    return int(jobs)
+
+
+def split_plan(agent: int, world: str, plan: Sequence[EpisodeSpec], jobs: int,
+               bag_dir: Optional[str] = None) -> List[EpisodeTask]:
+    """Cut one plan into about two chunks per worker (one chunk when ``jobs`` is 1)."""
+    size = len(plan) if jobs <= 1 else max(1, math.ceil(len(plan) / (2 * jobs)))
+    return [EpisodeTask(agent, world, tuple(plan[i:i + size]), bag_dir) for i in range(0, len(plan), size)]
+
+
+def play_tasks(tasks: Sequence[EpisodeTask], player: EpisodePlayer, models: Sequence[str], jobs: int = 1,
+               dwa_config: Optional[DWAConfig] = None, torch_threads: Optional[int] = 1) -> List[List[EpisodeRecord]]:
+    """The records of every task, in task order: in this process (``jobs`` 1, with ``player``'s agents) or
+    on ``jobs`` worker processes, each of which loads ``models`` (the same arguments ``player``'s agents
+    were loaded from, so names match)."""
+    if jobs <= 1 or len(tasks) <= 1:
+        return [player.play(task) for task in tasks]
+    results: List[Any] = [None] * len(tasks)
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(min(jobs, len(tasks)), initializer=_start_worker,
+                      initargs=(list(models), dwa_config, player.max_steps, torch_threads)) as pool:
+        for index, records in pool.imap_unordered(_play_in_worker, list(enumerate(tasks))):
+            results[index] = records
+    return results
