@@ -85,24 +85,23 @@ class StackedGRUFunction(torch.autograd.Function):
         c_n = torch.addcmul(one_minus_z, one_minus_z * n, n, value=-1.0)  # d a_n = (1 - z)(1 - n^2)
         c_z = (h_prev - n).mul_(z).mul_(one_minus_z)  # d a_z = (h_prev - n) z (1 - z)
         c_r = torch.addcmul(r, r, r, value=-1.0).mul_(ghn).mul_(c_n)  # d a_r = r (1 - r) ghn d a_n
-        c_nr = c_n * r  # d (W_hn h + b_hn)
+        # d (W_hn h + b_hn) = r d a_n; the three coefficients side by side, in the layout of the r, z, n gates
+        coef = torch.stack([c_r, c_z, c_n * r], dim=3)  # (N, L, B, 3, H)
         c_h = z  # direct path h_{t-1} -> h_t
         w_hh_t = w_hh.transpose(1, 2)
         # Back-propagation through time: u_t = dL/dh_t, accumulated in place from t = L-1 down to 0.
         u = grad_hs[f:].clone(memory_format=torch.contiguous_format)
-        d_gh = hs.new_empty(n_nets, steps, batch, 3 * hidden)
-        u_t, d_gh_t = u.unbind(1), d_gh.unbind(1)
-        c_r_t, c_z_t, c_nr_t, c_h_t = c_r.unbind(1), c_z.unbind(1), c_nr.unbind(1), c_h.unbind(1)
+        d_gh = hs.new_empty(n_nets, steps, batch, 3, hidden)
+        u_t, u_gates_t = u.unbind(1), u.unsqueeze(3).unbind(1)
+        d_gh_t, d_gh_flat_t = d_gh.unbind(1), d_gh.view(n_nets, steps, batch, 3 * hidden).unbind(1)
+        coef_t, c_h_t = coef.unbind(1), c_h.unbind(1)
         for t in range(steps - 1, -1, -1):
-            g = d_gh_t[t]
-            torch.mul(u_t[t], c_r_t[t], out=g[..., :hidden])
-            torch.mul(u_t[t], c_z_t[t], out=g[..., hidden:2 * hidden])
-            torch.mul(u_t[t], c_nr_t[t], out=g[..., 2 * hidden:])
+            torch.mul(u_gates_t[t], coef_t[t], out=d_gh_t[t])  # the r, z and n gate gradients in one operation
             if t > 0:
-                torch.baddbmm(torch.addcmul(u_t[t - 1], u_t[t], c_h_t[t]), g, w_hh_t, out=u_t[t - 1])
+                torch.baddbmm(torch.addcmul(u_t[t - 1], u_t[t], c_h_t[t]), d_gh_flat_t[t], w_hh_t, out=u_t[t - 1])
         # Gradients w.r.t. gate pre-activations: r and z parts are shared by both projections.
-        d_gi = torch.cat([d_gh[..., :2 * hidden], u * c_n], dim=-1).view(n_nets, rows, 3 * hidden)
         d_gh = d_gh.view(n_nets, rows, 3 * hidden)
+        d_gi = torch.cat([d_gh[..., :2 * hidden], (u * c_n).view(n_nets, rows, hidden)], dim=-1)
         g_w_hh = torch.bmm(h_prev.view(n_nets, rows, hidden).transpose(1, 2), d_gh)
         g_w_ih = torch.bmm(x.reshape(n_nets, rows, in_dim).transpose(1, 2), d_gi)
         g_b_hh = d_gh.sum(1, keepdim=True)
