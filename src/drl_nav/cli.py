@@ -211,8 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="demo_output", help="output directory (default: demo_output)")
     demo.add_argument("--world", default="train", help="world to run (default: train)")
     demo.add_argument("--seconds", type=float, default=4.0, help="wall seconds to drive (default: 4)")
-    demo.add_argument("--noise-sweep", type=int, default=0, metavar="N",
-                      help="also run the noise study with N test1 episodes per setting (default: off)")
+    demo.add_argument("--noise-sweep", type=int, default=20, metavar="N",
+                      help="the noise study with N test1 episodes per setting (default 20; 0: off)")
     demo.add_argument("--jobs", type=int, default=0, help=JOBS_HELP)
     demo.set_defaults(func=cmd_demo)
     return parser
