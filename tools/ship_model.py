@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from drl_nav.agents.policy import HistoryPolicy  # noqa: E402
 from drl_nav.agents.rollout import evaluate  # noqa: E402
 from drl_nav.agents.runlog import read_log_csv  # noqa: E402
-from drl_nav.agents.trainer import selection_score  # noqa: E402
+from drl_nav.agents.trainer import best_row  # noqa: E402
 from drl_nav.env import NavEnv  # noqa: E402
 
 TRAIN_SEED, TEST1_SEED, EPISODES = 30000, 20000, 20
@@ -47,7 +47,7 @@ def main() -> None:
         config = yaml.safe_load(handle)
     agent = config["agent"]["agent"]
     rows = read_log_csv(os.path.join(args.run_dir, "log.csv"))
-    best = max(rows, key=selection_score)  # the epoch whose checkpoint is best.pt
+    best = best_row(rows)  # the epoch whose checkpoint is best.pt
     target = os.path.normpath(os.path.join(args.models, agent))
     os.makedirs(os.path.join(target, "checkpoints"), exist_ok=True)
     checkpoint = os.path.join(target, "checkpoints", "best.pt")
@@ -65,6 +65,7 @@ def main() -> None:
         "best_epoch": int(float(best["epoch"])),
         "best_R_epoch": round(float(best["R_epoch"]), 2),
         "best_epoch_success": float(best["success_rate"]),
+        "best_epoch_select_success": float(best.get("select_success_rate", "nan") or "nan"),
         "train_success_20": success_rate(checkpoint, "train", TRAIN_SEED),
         "train_success_seeds": "%d..%d" % (TRAIN_SEED, TRAIN_SEED + EPISODES - 1),
         "test1_success_20": success_rate(checkpoint, "test1", TEST1_SEED),

@@ -11,9 +11,10 @@ import torch
 import yaml
 
 from drl_nav.agents import TD3, AgentConfig, HistoryPolicy, Trainer, TrainerConfig, evaluate, train
-from drl_nav.agents.checkpoint import CheckpointError
+from drl_nav.agents.checkpoint import CheckpointError, load_checkpoint
 from drl_nav.agents.runlog import LOG_COLUMNS, WALL_TIME_COLUMNS, ProgressBar, read_log_csv
 from drl_nav.agents.toy_env import PointGoalEnv
+from drl_nav.agents.trainer import best_row, has_selection, selection_score
 
 SMALL = dict(hidden_sizes=(32, 32), gru_hidden=16, attention_size=8, history_length=4, batch_size=16)
 
@@ -33,6 +34,7 @@ def make_env() -> PointGoalEnv:
 
 def configs(agent: str = "gru_attention_td3", epochs: int = 1, steps: int = 1000, **trainer):
     agent_config = AgentConfig(agent=agent, start_steps=200, buffer_size=5000, **SMALL)
+    trainer.setdefault("select_episodes", 2)
     trainer_config = TrainerConfig(epochs=epochs, steps_per_epoch=steps, eval_episodes=2, progress=False, **trainer)
     return agent_config, trainer_config
 
@@ -111,9 +113,41 @@ def test_progress_bar_redraws_one_line():
 
 def test_learning_smoke_on_the_toy_env(tmp_path):
     agent_config = AgentConfig(agent="td3", start_steps=500, batch_size=64, hidden_sizes=(64, 64))
-    trainer_config = TrainerConfig(epochs=4, steps_per_epoch=1000, eval_episodes=10, progress=False)
+    trainer_config = TrainerConfig(epochs=4, steps_per_epoch=1000, eval_episodes=10, select_episodes=10,
+                                   progress=False)
     untrained = evaluate(HistoryPolicy(TD3(agent_config, seed=trainer_config.seed)), make_env(),
                          trainer_config.eval_episodes, trainer_config.eval_seed)
     rows = train(agent_config, trainer_config, make_env, str(tmp_path / "run")).rows
     assert rows[-1]["success_rate"] >= 0.6 > untrained.rates()["success_rate"]
     assert rows[-1]["R_epoch"] > untrained.mean_return + 5.0
+
+
+def test_best_checkpoint_is_chosen_on_the_selection_episodes(tmp_path):
+    run = str(tmp_path / "run")
+    rows = train(*configs(agent="td3", epochs=3, steps=400, select_episodes=4), make_env, run).rows
+    assert all(0.0 <= r["select_success_rate"] <= 1.0 and np.isfinite(r["select_return"]) for r in rows)
+    best = load_checkpoint(os.path.join(run, "checkpoints", "best.pt"))["extra"]
+    assert best["epoch"] == best_row(rows)["epoch"] == max(rows, key=selection_score)["epoch"]
+    logged = read_log_csv(os.path.join(run, "log.csv"))
+    assert best_row(logged)["epoch"] == str(best["epoch"])
+    scores = [r["select_success_rate"] * 1e7 + r["select_return"] for r in rows]
+    assert selection_score(rows[0]) == scores[0]
+
+
+def test_selection_episodes_do_not_change_what_is_trained(tmp_path):
+    runs = [Trainer(*configs(agent="td3", epochs=2, steps=300, select_episodes=n), make_env, str(tmp_path / str(n)))
+            for n in (0, 3)]
+    for trainer in runs:
+        trainer.run()
+    np.testing.assert_array_equal(runs[0].replay.state_dict()["action"], runs[1].replay.state_dict()["action"])
+    np.testing.assert_array_equal(np.array(runs[0].epoch_updates), np.array(runs[1].epoch_updates))
+    assert np.isnan(runs[0].rows[-1]["select_success_rate"]) and not has_selection(runs[0].rows[-1])
+
+
+def test_resuming_with_selection_episodes_chooses_best_afresh(tmp_path):
+    run = str(tmp_path / "run")
+    train(*configs(agent="td3", epochs=1, steps=300, select_episodes=0), make_env, run)
+    rows = train(*configs(agent="td3", epochs=2, steps=300, select_episodes=3), make_env, run, resume=True).rows
+    assert not has_selection(rows[0]) and has_selection(rows[1])
+    assert load_checkpoint(os.path.join(run, "checkpoints", "best.pt"))["extra"]["epoch"] == 2
+    assert best_row(rows)["epoch"] == 2

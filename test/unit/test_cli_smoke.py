@@ -8,7 +8,7 @@ import sys
 
 from ros_fixtures import REPO_ROOT
 
-RECIPE = "trainer:\n  eval_episodes: 2\nagent:\n  start_steps: 100\n  buffer_size: 5000\n"
+RECIPE = "trainer:\n  eval_episodes: 2\n  select_episodes: 2\nagent:\n  start_steps: 100\n  buffer_size: 5000\n"
 
 
 def run(*args, timeout=300):

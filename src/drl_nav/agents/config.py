@@ -100,6 +100,12 @@ class TrainerConfig:
     """Seed of the networks, the replay sampling, the exploration noise and the training env resets."""
     eval_seed: int = 1_000_000
     """Evaluation episode i of every epoch resets the eval env with seed eval_seed + i."""
+    select_episodes: int = 50
+    """Further noise-free training-world episodes after every epoch, on their own seeds, that choose best.pt
+    (success rate, then mean return).  Ten episodes (R_epoch's) are too few: late epochs tie at 90-100 % there
+    while their success on 100 held-out episodes ranges over 78-92 %.  0: choose on the R_epoch episodes."""
+    select_seed: int = 2_000_000
+    """Selection episode i of every epoch resets the eval env with seed select_seed + i."""
     torch_threads: int = 1
     """torch.set_num_threads for the run (small networks: 1 thread avoids synchronisation overhead)."""
     progress: bool = True

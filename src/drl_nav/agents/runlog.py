@@ -16,9 +16,11 @@ WALL_TIME_COLUMNS = ("env_steps_per_s", "updates_per_s", "wall_time_s")
 """Columns that depend on the machine's speed; everything else is reproducible from the seed."""
 LOG_COLUMNS = (
     "epoch", "env_steps", "updates", "R_epoch", "success_rate", "collision_rate", "timeout_rate",
-    "eval_episode_length", "train_episodes", "train_success_rate", "mean_q", "critic_loss", "actor_loss",
+    "eval_episode_length", "select_success_rate", "select_return", "train_episodes", "train_success_rate",
+    "mean_q", "critic_loss", "actor_loss",
 ) + WALL_TIME_COLUMNS
-"""Columns of ``log.csv``, one row per epoch.  Rates are fractions of the evaluation episodes."""
+"""Columns of ``log.csv``, one row per epoch.  Rates are fractions of the evaluation episodes; ``select_*`` are
+those of the selection episodes that choose best.pt (empty when the run has none)."""
 
 
 def write_text_atomic(text: str, path: str) -> None:
@@ -42,7 +44,7 @@ def write_log_csv(rows: Sequence[Mapping[str, Any]], path: str) -> None:
     writer = csv.DictWriter(buffer, fieldnames=LOG_COLUMNS, lineterminator="\n")
     writer.writeheader()
     for row in rows:
-        writer.writerow({k: _format(row[k]) for k in LOG_COLUMNS})
+        writer.writerow({k: _format(row.get(k, float("nan"))) for k in LOG_COLUMNS})
     write_text_atomic(buffer.getvalue(), path)
 
 

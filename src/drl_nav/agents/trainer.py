@@ -4,7 +4,8 @@ Run directory ``DIR``:
   - ``DIR/config.yaml``: the full configuration (sections ``agent``, ``trainer`` and any extra ones);
   - ``DIR/log.csv``: one row per epoch (columns in :data:`drl_nav.agents.runlog.LOG_COLUMNS`);
   - ``DIR/checkpoints/last.pt``: learner, RNG states, counters and the replay buffer, every epoch;
-  - ``DIR/checkpoints/best.pt``: the learner of the epoch with the highest R_epoch.
+  - ``DIR/checkpoints/best.pt``: the learner of the epoch with the highest success rate on the selection
+    episodes (``TrainerConfig.select_episodes``), mean return breaking ties.
 
 Resuming continues exactly where an uninterrupted run would be: checkpoints are taken at epoch ends, and every
 epoch starts with a fresh episode from ``env.reset(seed=<seed of that epoch>)`` (an episode still running when an
@@ -12,6 +13,7 @@ epoch ends is stored as truncated, i.e. it bootstraps like a timeout), so no env
 """
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections import deque
@@ -31,8 +33,8 @@ from drl_nav.agents.td3 import TD3, Batch, TrainStats
 from drl_nav.config import config_to_dict
 from drl_nav.env.shaping import ProgressShaping
 
-RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads")
-"""Trainer fields that may differ between a run and its resumption."""
+RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed")
+"""Trainer fields that may differ between a run and its resumption (none of them changes what is trained)."""
 
 
 @dataclass
@@ -70,6 +72,8 @@ class Trainer:
         self.explore_rng = np.random.Generator(np.random.PCG64(explore_seed))
         self.replay_rng = np.random.Generator(np.random.PCG64(replay_seed))
         self.epoch, self.env_steps, self.best_return, self.wall_time = 0, 0, -float("inf"), 0.0
+        self.best_by = "select" if trainer_config.select_episodes > 0 else "eval"
+        """Which episodes best_return was scored on; a resumed run scored on others starts its best afresh."""
         self.rows: List[Dict[str, Any]] = []
         self.recent_outcomes: deque = deque(maxlen=20)
         self._last_success = float("nan")
@@ -132,10 +136,15 @@ class Trainer:
         self._last_success = success
         train_time = time.perf_counter() - start
         result = evaluate(self.policy, self.eval_env, self.config.eval_episodes, self.config.eval_seed)
+        select = None
+        if self.config.select_episodes > 0:
+            select = evaluate(self.policy, self.eval_env, self.config.select_episodes, self.config.select_seed)
         self.epoch += 1
         self.wall_time += time.perf_counter() - start
         row = {"epoch": self.epoch, "env_steps": self.env_steps, "updates": self.learner.total_it,
                "R_epoch": result.mean_return, **result.rates(), "eval_episode_length": result.mean_length,
+               "select_success_rate": select.rates()["success_rate"] if select else float("nan"),
+               "select_return": select.mean_return if select else float("nan"),
                "train_episodes": len(outcomes), "train_success_rate": rates(outcomes)["success_rate"],
                "mean_q": _mean(losses["q"]), "critic_loss": _mean(losses["critic"]),
                "actor_loss": _mean(losses["actor"]), "env_steps_per_s": k / train_time,
@@ -171,18 +180,20 @@ class Trainer:
     def _checkpoint(self, row: Dict[str, Any]) -> None:
         state = {
             "epoch": self.epoch, "env_steps": self.env_steps, "best_return": self.best_return,
+            "best_by": self.best_by,
             "wall_time": self.wall_time, "rows": self.rows, "recent_outcomes": list(self.recent_outcomes),
             "explore_rng": self.explore_rng.bit_generator.state, "replay_rng": self.replay_rng.bit_generator.state,
             "config": config_to_dict(self.config),
         }
         replay = arrays_to_tensors(self.replay.state_dict()) if self.config.save_replay else None
-        # "Best" is the most successful evaluation, R_epoch breaking ties: under the paper's reward a
-        # collision-free drive until the timeout can out-score reaching the goal.
+        # "Best" is the most successful evaluation (the selection episodes', else R_epoch's), the mean return
+        # breaking ties: under the paper's reward a collision-free drive until the timeout can out-score the goal.
         score = selection_score(row)
         if score > self.best_return:
             self.best_return = state["best_return"] = score
-            self.learner.save(os.path.join(self.checkpoint_dir, "best.pt"),
-                              {"epoch": self.epoch, "R_epoch": row["R_epoch"], "success_rate": row["success_rate"]})
+            self.learner.save(os.path.join(self.checkpoint_dir, "best.pt"), {
+                "epoch": self.epoch, "R_epoch": row["R_epoch"], "success_rate": row["success_rate"],
+                "select_success_rate": row.get("select_success_rate", float("nan"))})
         self.learner.save(os.path.join(self.checkpoint_dir, "last.pt"), {"trainer": state, "replay": replay})
 
     def _restore(self, path: str) -> None:
@@ -205,6 +216,8 @@ class Trainer:
         self.replay_rng.bit_generator.state = state["replay_rng"]
         self.epoch, self.env_steps = int(state["epoch"]), int(state["env_steps"])
         self.best_return, self.wall_time = float(state["best_return"]), float(state["wall_time"])
+        if state.get("best_by", "eval") != self.best_by:  # scored on other episodes: not comparable
+            self.best_return = -float("inf")
         self.rows = [dict(r) for r in state["rows"]]
         self.recent_outcomes.extend(state["recent_outcomes"])
         write_log_csv(self.rows, os.path.join(self.run_dir, "log.csv"))
@@ -219,8 +232,26 @@ def train(agent_config: AgentConfig, trainer_config: TrainerConfig, make_env: Ca
 
 
 def selection_score(row: Mapping[str, Any]) -> float:
-    """Order of epochs for best.pt: success rate first, then R_epoch (|R_epoch| < 1e6 for any episode)."""
+    """Order of epochs for best.pt: success rate first, then mean return (|return| < 1e6 for any episode); on the
+    selection episodes when the row has them, else on R_epoch's."""
+    if has_selection(row):
+        return float(row["select_success_rate"]) * 1e7 + float(row["select_return"])
     return float(row["success_rate"]) * 1e7 + float(row["R_epoch"])
+
+
+def has_selection(row: Mapping[str, Any]) -> bool:
+    """True when ``row`` (numbers, or the strings of a read log.csv) was scored on selection episodes."""
+    try:
+        return not math.isnan(float(row.get("select_success_rate", "nan")))
+    except (TypeError, ValueError):
+        return False
+
+
+def best_row(rows: List[Mapping[str, Any]]) -> Mapping[str, Any]:
+    """The epoch whose checkpoint is best.pt: the best-scoring row among those scored like the last one (a run
+    resumed with selection episodes, from epochs without, chose its best afresh)."""
+    scored_alike = [r for r in rows if has_selection(r) == has_selection(rows[-1])]
+    return max(scored_alike, key=selection_score)
 
 
 def _mean(values: List[float]) -> float:
