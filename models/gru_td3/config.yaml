@@ -25,11 +25,13 @@ agent:
   train_every: 1
   updates_per_train: 1
 trainer:
-  epochs: 40
+  epochs: 100
   steps_per_epoch: 5000
   eval_episodes: 10
   seed: 0
   eval_seed: 1000000
+  select_episodes: 50
+  select_seed: 2000000
   torch_threads: 1
   progress: false
   progress_shaping: 10.0
@@ -77,4 +79,4 @@ sim:
     noise_std: 0.0
     dropout: 0.0
 env_overrides: {}
-commit: ff2ef2aacc295fae9aa5ba87dfaf3f3a5fac15f4
+commit: 2a556b11b60a19af40d343b2f2048106aff3df5b
