@@ -17,7 +17,7 @@ from .dwa import DWAConfig
 from .figures import make_figures
 from .metrics import Metrics, collect_metrics
 from .noise import sweep_agents, write_noise_outputs
-from .parallel import EpisodePlayer, play_tasks, resolve_jobs, split_plan
+from .parallel import EpisodePlayer, play_plans, resolve_jobs
 from .policies import DWA_SPEC, EvaluatedAgent, load_agents
 from .protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
 from .records import EpisodeRecord
@@ -91,17 +91,11 @@ def evaluate(
     player = EpisodePlayer(agents, max_steps, loaded)
     bag_dir = out if record_bags else None
     plans = {name: episode_plan(world, episodes, seed, noise_std, dropout, protocol) for name, world in loaded.items()}
-    # Every (world, agent) plan, in chunks; over ROS the learned agents' plans run in the session below.
-    tasks, groups = [], []
-    for name, world in loaded.items():
-        for index, agent in enumerate(agents):
-            if ros and agent.kind != DWA_SPEC:
-                groups.append((name, index, None))
-                continue
-            chunks = split_plan(index, world.path, plans[name], jobs, bag_dir)
-            groups.append((name, index, range(len(tasks), len(tasks) + len(chunks))))
-            tasks += chunks
-    played = play_tasks(tasks, player, specs, jobs, dwa_config, torch_threads)
+    # Every (world, agent) plan; over ROS the learned agents' plans run in the session below instead.
+    groups = [(name, index) for name in loaded for index in range(len(agents))]
+    in_process = [(name, index) for name, index in groups if not (ros and agents[index].kind != DWA_SPEC)]
+    played = dict(zip(in_process, play_plans([(index, loaded[name].path, plans[name]) for name, index in in_process],
+                                             player, specs, jobs, dwa_config, torch_threads, bag_dir)))
     records: List[EpisodeRecord] = []
     session = None
     if ros:
@@ -109,12 +103,12 @@ def evaluate(
 
         session = RosEvaluation().__enter__()
     try:
-        for name, index, chunk_range in groups:
+        for name, index in groups:
             agent = agents[index]
-            if chunk_range is None:
-                done = session.run(player.envs(loaded[name].path), agent, plans[name])
+            if (name, index) in played:
+                done = played[(name, index)]
             else:
-                done = [record for i in chunk_range for record in played[i]]
+                done = session.run(player.envs(loaded[name].path), agent, plans[name])
             records += done
             if progress:
                 print("evaluate: %s in %s: %d/%d reached the goal"

@@ -9,7 +9,7 @@ from ..sim.world import World
 from .charts import plot_noise_robustness
 from .dwa import DWAConfig
 from .metrics import summarise
-from .parallel import EpisodePlayer, play_tasks, resolve_jobs, split_plan
+from .parallel import EpisodePlayer, play_plans, resolve_jobs
 from .policies import EvaluatedAgent, load_agents
 from .protocol import DEFAULT_EVAL_SEED, episode_plan
 from .report import write_json, write_report
@@ -33,19 +33,17 @@ def sweep_agents(agents: Sequence[EvaluatedAgent], world: World, episodes: int =
     if jobs > 1 and models is None:
         raise ValueError("sweep_agents: jobs > 1 needs the model arguments the agents were loaded from")
     player = EpisodePlayer(agents, max_steps, {world.name: world})
-    settings, tasks, ranges = [], [], []
+    settings, plans = [], []
     for dropout in dropouts:
         for sigma in noise_levels:
             plan = episode_plan(world, episodes, seed, noise_std=sigma, dropout=dropout)
             for index, agent in enumerate(agents):
-                chunks = split_plan(index, world.path, plan, jobs)
                 settings.append((agent, sigma, dropout))
-                ranges.append(range(len(tasks), len(tasks) + len(chunks)))
-                tasks += chunks
-    played = play_tasks(tasks, player, models or [], jobs, dwa_config, torch_threads)
+                plans.append((index, world.path, plan))
+    played = play_plans(plans, player, models or [], jobs, dwa_config, torch_threads)
     results: Dict[str, List[Dict[str, Any]]] = {a.name: [] for a in agents}
-    for (agent, sigma, dropout), chunk_range in zip(settings, ranges):
-        summary = summarise([record for i in chunk_range for record in played[i]])
+    for (agent, sigma, dropout), records in zip(settings, played):
+        summary = summarise(records)
         results[agent.name].append({
             "noise_std": float(sigma), "dropout": float(dropout), "n_episodes": summary["n_episodes"],
             "success_rate": summary["success_rate"], "collision_rate": summary["collision_rate"],

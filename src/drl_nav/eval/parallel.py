@@ -109,3 +109,19 @@ def play_tasks(tasks: Sequence[EpisodeTask], player: EpisodePlayer, models: Sequ
         for index, records in pool.imap_unordered(_play_in_worker, list(enumerate(tasks))):
             results[index] = records
     return results
+
+
+def play_plans(plans: Sequence[Tuple[int, str, Sequence[EpisodeSpec]]], player: EpisodePlayer,
+               models: Sequence[str], jobs: int = 1, dwa_config: Optional[DWAConfig] = None,
+               torch_threads: Optional[int] = 1, bag_dir: Optional[str] = None) -> List[List[EpisodeRecord]]:
+    """The records of each (agent index, world path, plan), in plan order: every plan is cut into chunks
+    (:func:`split_plan`) and all chunks are played together (:func:`play_tasks`)."""
+    tasks: List[EpisodeTask] = []
+    spans = []
+    for agent, world, plan in plans:
+        chunks = split_plan(agent, world, plan, jobs, bag_dir)
+        spans.append(range(len(tasks), len(tasks) + len(chunks)))
+        tasks += chunks
+    played = play_tasks(tasks, player, models, jobs, dwa_config, torch_threads)
+    return [[record for i in span for record in played[i]] for span in spans]
+
