@@ -15,7 +15,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 import numpy as np
 import torch
 
-from drl_nav.agents.config import AGENT_NAMES, AgentConfig
+from drl_nav.agents.config import AGENT_NAMES, AgentConfig, TrainerConfig
 from drl_nav.agents.naive import LeanMLPTD3, NaiveGRUTD3
 from drl_nav.agents.policy import HistoryPolicy
 from drl_nav.agents.replay import SequenceReplayBuffer
@@ -74,6 +74,7 @@ def _measure(learners: Dict[str, Any], batch_size: int, history_length: int, sec
              seed: int) -> Dict[str, Dict[str, float]]:
     previous_threads = torch.get_num_threads()
     torch.set_num_threads(threads)
+    flushed = torch.set_flush_denormal(TrainerConfig.flush_denormal)  # as in training
     try:
         rng = np.random.default_rng(seed)
         replay = fill_random_replay(5000, 24, 2, rng)
@@ -96,6 +97,8 @@ def _measure(learners: Dict[str, Any], batch_size: int, history_length: int, sec
             results[name] = entry
         return results
     finally:
+        if flushed:
+            torch.set_flush_denormal(False)
         torch.set_num_threads(previous_threads)
 
 

@@ -108,6 +108,9 @@ class TrainerConfig:
     """Selection episode i of every epoch resets the eval env with seed select_seed + i."""
     torch_threads: int = 1
     """torch.set_num_threads for the run (small networks: 1 thread avoids synchronisation overhead)."""
+    flush_denormal: bool = True
+    """Flush denormal floats to zero during the run (:mod:`drl_nav.agents.cpu`): trained networks then update
+    25-40 % faster on x86 CPUs; results change only below 1.2e-38."""
     progress: bool = True
     """Draw a one-line progress bar on stderr."""
     progress_shaping: float = 10.0

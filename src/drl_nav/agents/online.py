@@ -107,6 +107,8 @@ class OnlineTrainer:
         return action
 
     def _update(self) -> None:
+        if self.config.flush_denormal:  # per thread, and ROS callbacks may come on any thread
+            torch.set_flush_denormal(True)
         sample = self.replay.sample(self.agent_config.batch_size, self.learner.history_length, self.replay_rng)
         stats = self.learner.train(Batch.from_replay(sample))
         self._losses["critic"].append(stats.critic_loss)

@@ -21,10 +21,10 @@ from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
-import torch
 
 from drl_nav.agents.checkpoint import CheckpointError, arrays_to_tensors, load_checkpoint, tensors_to_arrays
 from drl_nav.agents.config import AgentConfig, TrainerConfig
+from drl_nav.agents.cpu import cpu_settings
 from drl_nav.agents.policy import HistoryPolicy
 from drl_nav.agents.replay import SequenceReplayBuffer
 from drl_nav.agents.rollout import evaluate
@@ -33,7 +33,7 @@ from drl_nav.agents.td3 import TD3, Batch, TrainStats
 from drl_nav.config import config_to_dict
 from drl_nav.env.shaping import ProgressShaping
 
-RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed")
+RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed", "flush_denormal")
 """Trainer fields that may differ between a run and its resumption (none of them changes what is trained)."""
 
 
@@ -84,12 +84,8 @@ class Trainer:
 
     # ------------------------------------------------------------------------------------------------- the loop
     def run(self, resume: bool = False) -> TrainResult:
-        previous_threads = torch.get_num_threads()
-        torch.set_num_threads(self.config.torch_threads)
-        try:
+        with cpu_settings(self.config.torch_threads, self.config.flush_denormal):
             return self._run(resume)
-        finally:
-            torch.set_num_threads(previous_threads)
 
     def _run(self, resume: bool) -> TrainResult:
         last = os.path.join(self.checkpoint_dir, "last.pt")
