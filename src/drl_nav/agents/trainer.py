@@ -33,7 +33,7 @@ from drl_nav.agents.td3 import TD3, Batch, TrainStats
 from drl_nav.config import config_to_dict
 from drl_nav.env.shaping import ProgressShaping
 
-RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed", "flush_denormal")
+RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed")
 """Trainer fields that may differ between a run and its resumption (none of them changes what is trained)."""
 
 
