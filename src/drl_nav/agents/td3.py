@@ -8,7 +8,7 @@ encode every network's history, which is what makes the recurrent agents fast on
 from __future__ import annotations
 
 import copy
-from typing import Any, Dict, List, NamedTuple, Optional, Sequence
+from typing import Any, Dict, NamedTuple, Optional, Sequence
 
 import numpy as np
 import torch
@@ -19,6 +19,7 @@ from drl_nav.agents.checkpoint import FORMAT, CheckpointError, load_checkpoint, 
 from drl_nav.agents.config import AgentConfig
 from drl_nav.agents.encoders import EncoderCall, encode_jointly, make_encoder
 from drl_nav.agents.networks import Actor, TwinCritic
+from drl_nav.agents.optim import make_adam
 from drl_nav.agents.replay import ReplaySample
 from drl_nav.config import build_config, config_to_dict
 
@@ -85,14 +86,6 @@ def polyak_update(params: Sequence[Tensor], target_params: Sequence[Tensor], tau
         else:  # pragma: no cover - old torch
             for p, tp in zip(params, target_params):
                 tp.lerp_(p, tau)
-
-
-def make_adam(params: List[Tensor], lr: float) -> torch.optim.Optimizer:
-    """Adam with the fused CPU kernel where torch has it (one call instead of one per tensor)."""
-    try:
-        return torch.optim.Adam(params, lr=lr, fused=True)
-    except (TypeError, RuntimeError):  # pragma: no cover - torch < 2.4
-        return torch.optim.Adam(params, lr=lr)
 
 
 class TD3:
