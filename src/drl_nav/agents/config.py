@@ -132,8 +132,8 @@ class TrainerConfig:
     """Training-only cost of every non-terminal step (standing still in front of an obstacle is then not free)."""
     proximity_penalty: float = 2.0
     """c of the training-only obstacle term -c * max(0, 1 - r_min / proximity_range) (r_min: nearest sector, m;
-    0 = off).  On 100 held-out training-world episodes after 40 epochs (best.pt) it took GRU-TD3 from 80 to
-    92 % (seed 0) and GRU-Attention TD3 from 78 and 81 to 90 and 87 % (seeds 0, 1); TD3 gained nothing (79 %
+    0 = off).  On 100 held-out training-world episodes after 40 epochs (best.pt) it took GRU-TD3 from 80 and 81
+    to 92 and 84 % and GRU-Attention TD3 from 78 and 81 to 90 and 87 % (seeds 0 and 1); TD3 gained nothing (79 %
     against 82 %, seed 0; its three seeds without it spread over 76-82 %)."""
     proximity_range: float = 0.5
     """m from the laser (0.25 m beyond the footprint); the obstacle term starts when the nearest sector is closer.
