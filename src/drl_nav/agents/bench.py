@@ -16,6 +16,7 @@ import numpy as np
 import torch
 
 from drl_nav.agents.config import AGENT_NAMES, AgentConfig, TrainerConfig
+from drl_nav.agents.cpu import cpu_settings
 from drl_nav.agents.naive import LeanMLPTD3, NaiveGRUTD3
 from drl_nav.agents.policy import HistoryPolicy
 from drl_nav.agents.replay import SequenceReplayBuffer
@@ -72,10 +73,7 @@ def infer_ms(learner: TD3, state_dim: int, calls: int = 300) -> float:
 
 def _measure(learners: Dict[str, Any], batch_size: int, history_length: int, seconds: float, threads: int,
              seed: int) -> Dict[str, Dict[str, float]]:
-    previous_threads = torch.get_num_threads()
-    torch.set_num_threads(threads)
-    flushed = torch.set_flush_denormal(TrainerConfig.flush_denormal)  # as in training
-    try:
+    with cpu_settings(threads, TrainerConfig.flush_denormal):  # as in training
         rng = np.random.default_rng(seed)
         replay = fill_random_replay(5000, 24, 2, rng)
 
@@ -96,10 +94,6 @@ def _measure(learners: Dict[str, Any], batch_size: int, history_length: int, sec
                 entry["infer_ms"] = infer_ms(learner, 24)
             results[name] = entry
         return results
-    finally:
-        if flushed:
-            torch.set_flush_denormal(False)
-        torch.set_num_threads(previous_threads)
 
 
 def _naive(agent: str, batch_size: int, history_length: int, seed: int) -> Any:
