@@ -272,3 +272,30 @@ def test_training_reward_proximity_term_grows_as_the_nearest_sector_closes_in():
     charged = TrainingReward(step_penalty=0.2)
     assert charged(0.0, False, 1.0, 1.0) == pytest.approx(-0.2) and charged(80.0, True, 1.0, 1.0) == 80.0
     assert not charged.is_paper_reward
+
+
+def test_training_reward_turn_change_term_charges_reversing_the_turn_only():
+    from drl_nav.env.shaping import ProgressShaping, TrainingReward
+
+    reward = TrainingReward(turn_change=0.5, omega_max=1.0)
+    left, right, left_again = np.array([0.5, 0.75]), np.array([0.5, 0.25]), np.array([0.5, 0.75])  # omega +-0.5
+    assert not reward.is_paper_reward
+    assert reward(0.0, False, 1.0, 1.0, left_again, left) == pytest.approx(0.0)  # turning on steadily is free
+    assert reward(0.0, False, 1.0, 1.0, right, left) == pytest.approx(-0.5 * 1.0)  # +0.5 -> -0.5 rad/s
+    assert reward(-100.0, True, 1.0, 1.0, right, left) == pytest.approx(-100.0)
+    assert reward(0.0, False, 1.0, 1.0, right) == pytest.approx(0.0)  # no state before: nothing to compare
+
+    class Scripted:
+        def __init__(self):
+            self.states = [right, left_again]
+
+        def reset(self, seed=None):
+            return left, {"distance_to_goal": 1.0}
+
+        def step(self, action):
+            return self.states.pop(0), 0.0, False, False, {"distance_to_goal": 1.0}
+
+    env = ProgressShaping(Scripted(), reward)
+    env.reset()
+    assert env.step(None)[1] == pytest.approx(-0.5)  # left -> right
+    assert env.step(None)[1] == pytest.approx(-0.5)  # right -> left: compared with the step before, not the reset

@@ -138,6 +138,8 @@ class TrainerConfig:
     proximity_range: float = 0.5
     """m from the laser (0.25 m beyond the footprint); the obstacle term starts when the nearest sector is closer.
     The 1 m doors and channels of test3 leave 0.5 m on each side: their centre line is free of it."""
+    turn_change_penalty: float = 0.0
+    """c_w of the training-only turn-change term -c_w * |omega' - omega| (rad/s, measured); 0 = off."""
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""
 
@@ -146,12 +148,13 @@ class TrainerConfig:
             raise ValueError("progress_distance must be 'path' or 'euclidean', got '%s'" % self.progress_distance)
 
     def training_reward(self, agent_gamma: float, n_sectors: int = 20, sector_range_scale: float = 10.0,
-                        path_available: bool = True) -> TrainingReward:
+                        path_available: bool = True, omega_max: float = 1.0) -> TrainingReward:
         """The :class:`drl_nav.env.shaping.TrainingReward` of this schedule (gamma None: the agent's)."""
         gamma = agent_gamma if self.progress_gamma is None else float(self.progress_gamma)
         return TrainingReward(progress=self.progress_shaping, progress_gamma=gamma,
                               running_scale=self.running_reward_scale, step_penalty=self.step_penalty,
                               proximity=self.proximity_penalty, proximity_range=self.proximity_range,
+                              turn_change=self.turn_change_penalty, omega_max=omega_max,
                               n_sectors=n_sectors,
                               sector_range_scale=sector_range_scale,
                               path_distance=self.progress_distance == "path" and path_available)

@@ -78,7 +78,7 @@ class OnlineTrainer:
         self._episode_return += reward
         if self._prev is not None and not self._evaluating:
             prev_state, prev_action, prev_distance = self._prev
-            shaped = self.training_reward(reward, terminated, prev_distance, distance, state)
+            shaped = self.training_reward(reward, terminated, prev_distance, distance, state, prev_state)
             self.replay.add(prev_state, prev_action, shaped, state, terminated, truncated)
             self.env_steps += 1
             a = self.agent_config

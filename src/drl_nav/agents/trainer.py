@@ -61,7 +61,8 @@ class Trainer:
         env_config = getattr(self.env, "config", None)
         self.training_reward = trainer_config.training_reward(
             agent_config.gamma, getattr(env_config, "n_sectors", state_dim - 4),
-            getattr(env_config, "sector_range_scale", 10.0), path_available=hasattr(self.env, "simulator"))
+            getattr(env_config, "sector_range_scale", 10.0), path_available=hasattr(self.env, "simulator"),
+            omega_max=getattr(env_config, "omega_max", 1.0))
         if not self.training_reward.is_paper_reward:
             self.env = ProgressShaping(self.env, self.training_reward)
         self.learner = TD3(agent_config, state_dim, action_dim, seed=trainer_config.seed)

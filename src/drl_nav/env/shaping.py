@@ -6,6 +6,7 @@ obstacle before it hits one.  Training may add
 
     progress   k * (d(s) - gamma * d(s'))          (d: distance to the goal, m, straight or along the path)
     proximity  -c * max(0, 1 - r_min(s') / r_p)    (r_min: the nearest laser sector, m)
+    turn change  -c_w * |omega(s') - omega(s)|      (omega: the measured turn rate in the state, rad/s)
 
 scale the running term v - |omega| of non-terminal steps, and charge a constant per step.  With gamma equal to the
 agent's discount the progress term is potential-based (potential -k * d), which leaves the
@@ -44,6 +45,10 @@ class TrainingReward:
     """c of the proximity term (0 = off)."""
     proximity_range: float = 1.0
     """r_p, m: the proximity term starts below this range."""
+    turn_change: float = 0.0
+    """c_w of the turn-change term (0 = off): reversing the turn costs, turning on steadily does not."""
+    omega_max: float = 1.0
+    """rad/s that the state's omega value spans ((omega / omega_max + 1) / 2)."""
     n_sectors: int = 20
     """Laser sectors at the start of the state."""
     sector_range_scale: float = 10.0
@@ -55,16 +60,20 @@ class TrainingReward:
     @property
     def is_paper_reward(self) -> bool:
         """True when every term is off and the running scale is 1: the training reward is the paper's."""
-        return not (self.progress or self.proximity or self.step_penalty) and self.running_scale == 1.0
+        return (not (self.progress or self.proximity or self.step_penalty or self.turn_change)
+                and self.running_scale == 1.0)
 
     def __call__(self, reward: float, terminated: bool, distance_before: float, distance_after: float,
-                 state_after: Any = None) -> float:
+                 state_after: Any = None, state_before: Any = None) -> float:
         if not terminated:  # goal and collision rewards stay; the running term v - |omega| is scaled
             reward = reward * self.running_scale - self.step_penalty
         reward += self.progress * (distance_before - self.progress_gamma * distance_after)
         if self.proximity and state_after is not None and not terminated:
             nearest = float(np.min(np.asarray(state_after)[: self.n_sectors])) * self.sector_range_scale
             reward -= self.proximity * max(0.0, 1.0 - nearest / self.proximity_range)
+        if self.turn_change and state_after is not None and state_before is not None and not terminated:
+            change = 2.0 * self.omega_max * abs(float(state_after[-1]) - float(state_before[-1]))
+            reward -= self.turn_change * change
         return float(reward)
 
 
@@ -88,6 +97,7 @@ class ProgressShaping:
             self._path = PathDistance(sim.blocked, grid.resolution, grid.origin[:2], sim.episode.goal[:2],
                                       sim.config.robot.radius)
         self._distance = self._goal_distance(info)
+        self._obs = obs
         return obs, info
 
     def _goal_distance(self, info: dict) -> float:
@@ -100,6 +110,7 @@ class ProgressShaping:
         obs, reward, terminated, truncated, info = self.env.step(action)
         distance = self._goal_distance(info)
         info["paper_reward"] = reward
-        shaped = self.reward(reward, terminated, self._distance, distance, obs)
+        shaped = self.reward(reward, terminated, self._distance, distance, obs, self._obs)
         self._distance = distance
+        self._obs = obs
         return obs, shaped, terminated, truncated, info
