@@ -33,14 +33,15 @@ trainer:
   select_episodes: 50
   select_seed: 2000000
   torch_threads: 1
+  flush_denormal: true
   progress: false
   progress_shaping: 10.0
   progress_gamma: 1.0
   running_reward_scale: 0.5
   progress_distance: path
   step_penalty: 0.0
-  proximity_penalty: 0.0
-  proximity_range: 1.0
+  proximity_penalty: 2.0
+  proximity_range: 0.5
   save_replay: true
 world: train
 env:
@@ -79,4 +80,4 @@ sim:
     noise_std: 0.0
     dropout: 0.0
 env_overrides: {}
-commit: 2a556b11b60a19af40d343b2f2048106aff3df5b
+commit: 3e758f2b389d22d549d54599d4fef230f4dbd25d
