@@ -137,7 +137,8 @@ class TrainerConfig:
     against 82 %, seed 0; its three seeds without it spread over 76-82 %)."""
     proximity_range: float = 0.5
     """m from the laser (0.25 m beyond the footprint); the obstacle term starts when the nearest sector is closer.
-    The 1 m doors and channels of test3 leave 0.5 m on each side: their centre line is free of it."""
+    The 1 m doors and channels of test3 leave 0.5 m on each side: only their exact centre line is free of it,
+    and the shipped TD3 and GRU-Attention TD3 (seed 0, 100 epochs) fail at test3's 1 m channel (README)."""
     turn_change_penalty: float = 0.0
     """c_w of the training-only turn-change term -c_w * |omega' - omega| (rad/s, measured); 0 = off."""
     save_replay: bool = True
