@@ -140,7 +140,10 @@ class TrainerConfig:
     The 1 m doors and channels of test3 leave 0.5 m on each side: only their exact centre line is free of it,
     and the shipped TD3 and GRU-Attention TD3 (seed 0, 100 epochs) fail at test3's 1 m channel (README)."""
     turn_change_penalty: float = 0.0
-    """c_w of the training-only turn-change term -c_w * |omega' - omega| (rad/s, measured); 0 = off."""
+    """c_w of the training-only turn-change term -c_w * |omega' - omega| (rad/s, measured); 0 = off.  Tried against
+    TD3's timeouts (a memoryless policy turning left and right in turn): 0.5 gave TD3 (seed 0) 81 / 83 % (best.pt /
+    last.pt) on 100 held-out training-world episodes at 40 epochs and 89 / 82 % at 100, against 79 / 77 and
+    85 / 84 % without; within the spread between seeds, so it stays off.  (A step penalty of 0.1 gave 80 / 74 %.)"""
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""
 
