@@ -132,13 +132,13 @@ class TrainerConfig:
     """Training-only cost of every non-terminal step (standing still in front of an obstacle is then not free)."""
     proximity_penalty: float = 2.0
     """c of the training-only obstacle term -c * max(0, 1 - r_min / proximity_range) (r_min: nearest sector, m;
-    0 = off).  On 100 held-out training-world episodes after 40 epochs (best.pt) it took GRU-TD3 from 80 and 81
-    to 92 and 84 % and GRU-Attention TD3 from 78 and 81 to 90 and 87 % (seeds 0 and 1); TD3 gained nothing (79 %
-    against 82 %, seed 0; its three seeds without it spread over 76-82 %)."""
+    0 = off).  On 100 held-out training-world episodes after 40 epochs (best.pt, mean of seeds 0, 1, 2) it took
+    GRU-TD3 from 77 to 86 % and GRU-Attention TD3 from 78 to 87 %; TD3 gained nothing (79 % either way)."""
     proximity_range: float = 0.5
     """m from the laser (0.25 m beyond the footprint); the obstacle term starts when the nearest sector is closer.
     The 1 m doors and channels of test3 leave 0.5 m on each side: only their exact centre line is free of it,
-    and the shipped TD3 and GRU-Attention TD3 (seed 0, 100 epochs) fail at test3's 1 m channel (README)."""
+    and the shipped TD3 and GRU-Attention TD3 (seed 0, 100 epochs) fail at test3's 1 m channel; over three seeds
+    at 40 epochs test3 is no worse with the term than without (README, Over seeds)."""
     turn_change_penalty: float = 0.0
     """c_w of the training-only turn-change term -c_w * |omega' - omega| (rad/s, measured); 0 = off.  Tried against
     TD3's timeouts (a memoryless policy turning left and right in turn): 0.5 gave TD3 (seed 0) 81 / 83 % (best.pt /
