@@ -62,7 +62,8 @@ class AgentConfig:
     expl_noise_start: float = 0.2
     """Std of the Gaussian exploration noise added to the policy's actions at the first policy step."""
     expl_noise_end: float = 0.05
-    """Std of the exploration noise after the linear decay."""
+    """Std of the exploration noise after the linear decay.  0.1 was tried against TD3's timeouts: 77 and 82 %
+    (best.pt, seeds 0 and 1, 40 epochs) on 100 held-out training-world episodes, against 79 and 76 % at 0.05."""
     expl_noise_decay_steps: int = 100_000
     """Env steps over which the exploration std falls linearly from expl_noise_start to expl_noise_end."""
     train_every: int = 1
