@@ -27,6 +27,7 @@ from typing import Any, Tuple
 import numpy as np
 
 from .path_distance import PathDistance
+from .state import ANGULAR_VELOCITY
 
 
 @dataclass(frozen=True)
@@ -72,7 +73,8 @@ class TrainingReward:
             nearest = float(np.min(np.asarray(state_after)[: self.n_sectors])) * self.sector_range_scale
             reward -= self.proximity * max(0.0, 1.0 - nearest / self.proximity_range)
         if self.turn_change and state_after is not None and state_before is not None and not terminated:
-            change = 2.0 * self.omega_max * abs(float(state_after[-1]) - float(state_before[-1]))
+            turn_after, turn_before = float(state_after[ANGULAR_VELOCITY]), float(state_before[ANGULAR_VELOCITY])
+            change = 2.0 * self.omega_max * abs(turn_after - turn_before)  # state values back to rad/s
             reward -= self.turn_change * change
         return float(reward)
 
