@@ -7,7 +7,7 @@ import torch
 
 from drl_nav.agents import AGENT_NAMES, TD3, AgentConfig, Batch, make_agent, polyak_update
 from drl_nav.agents.bench import fill_random_replay
-from drl_nav.agents.encoders import CurrentStateEncoder, GRUAttentionEncoder, GRUEncoder
+from drl_nav.agents.encoders import CurrentStateEncoder, GRUAttentionEncoder, GRUEncoder, encode_jointly
 from drl_nav.config import ConfigError, build_config
 
 SMALL = dict(hidden_sizes=(32, 32), gru_hidden=16, attention_size=8, history_length=4, batch_size=16)
@@ -195,3 +195,24 @@ def test_navigation_features_spread_near_ranges_and_encode_the_goal_angle():
     torch.testing.assert_close(f[:, 23:], state[:, 22:])  # v and omega unchanged
     plain = small_learner("td3", navigation_features=False)
     assert plain.features(state) is state
+
+
+@pytest.mark.parametrize("agent", AGENT_NAMES)
+def test_preactivation_penalty_keeps_the_actor_out_of_the_tanh_tails(agent):
+    """The actor term lambda * mean(u^2) pulls the pre-tanh output u towards 0; lambda = 0 leaves TD3 as it is."""
+    batch = random_batch(small_learner(agent))
+    sizes = {}
+    for penalty in (0.0, 1.0):
+        learner = small_learner(agent, actor_preactivation_penalty=penalty, actor_lr=0.01)
+        with torch.no_grad():  # start saturated: u about +-8, where the tanh passes under 0.1 % of the gradient
+            learner.actor.head.out.bias.add_(torch.tensor([8.0, -8.0]))
+        for _ in range(60):
+            learner.train(batch)
+        with torch.no_grad():
+            features = learner.features(batch.obs)
+            call = learner._policy_call(learner.actor, learner.critic, features, batch.mask)
+            memory = encode_jointly([call])[0].memory
+            u = learner.actor.preactivation(memory, features[:, -1])
+            torch.testing.assert_close(torch.tanh(u), learner.actor.policy(memory, features[:, -1]))
+        sizes[penalty] = float(u.abs().mean())
+    assert sizes[1.0] < 0.5 * sizes[0.0], sizes

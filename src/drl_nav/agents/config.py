@@ -66,6 +66,12 @@ class AgentConfig:
     (best.pt, seeds 0 and 1, 40 epochs) on 100 held-out training-world episodes, against 79 and 76 % at 0.05."""
     expl_noise_decay_steps: int = 100_000
     """Env steps over which the exploration std falls linearly from expl_noise_start to expl_noise_end."""
+    actor_preactivation_penalty: float = 0.0
+    """lambda of the actor-loss term lambda * mean(u^2), u the actor's output before the tanh.  Without it the
+    actor drives u far into the tanh's flat tails (shipped TD3: |u| > 3 on 68 % of the steps for v, up to
+    |u| = 25 for omega), where the gradient is under 1 % of its size at 0, and a memoryless policy that has
+    learned v = 0 in some state cannot unlearn it: all 8 of the shipped TD3's timeouts in 100 held-out
+    training-world episodes stand still with u_v between -2.3 and -5.8.  0 = off (sfujim/TD3)."""
     train_every: int = 1
     """Run the updates every train_every env steps."""
     updates_per_train: int = 1

@@ -81,9 +81,13 @@ class Actor(nn.Module):
         self.encoder = encoder
         self.head = EnsembleHead(1, state_dim, memory_dim, hidden_sizes, action_dim, generator)
 
+    def preactivation(self, memory: Optional[Tensor], state: Tensor) -> Tensor:
+        """The policy's output before the tanh squashing, (B, A)."""
+        return self.head(state, memory)[0]
+
     def policy(self, memory: Optional[Tensor], state: Tensor) -> Tensor:
         """Action (B, A) from the history summary (1, B, M) and the current state (B, D)."""
-        return torch.tanh(self.head(state, memory)[0])
+        return torch.tanh(self.preactivation(memory, state))
 
 
 class TwinCritic(nn.Module):

@@ -237,9 +237,12 @@ class TD3:
         if update_policy:
             # Compute actor loss -Q1(s, pi(s)) through a frozen Q1: its gradient reaches the actor only
             q1_memory = None if q_memory is None else q_memory[:1].detach()
-            action = self.actor.policy(pi_memory, state)
+            preactivation = self.actor.preactivation(pi_memory, state)
+            action = torch.tanh(preactivation)
             actor_loss = -self.critic.q1(q1_memory, state, action, frozen=True).mean()
             loss = critic_loss + actor_loss
+            if c.actor_preactivation_penalty > 0.0:  # keep the tanh out of saturation (see AgentConfig)
+                loss = loss + c.actor_preactivation_penalty * preactivation.square().mean()
             self.actor_optimizer.zero_grad(set_to_none=True)
         # Optimize the critic (and the actor): the two losses share no parameters
         self.critic_optimizer.zero_grad(set_to_none=True)
