@@ -151,3 +151,18 @@ def test_resuming_with_selection_episodes_chooses_best_afresh(tmp_path):
     assert not has_selection(rows[0]) and has_selection(rows[1])
     assert load_checkpoint(os.path.join(run, "checkpoints", "best.pt"))["extra"]["epoch"] == 2
     assert best_row(rows)["epoch"] == 2
+
+
+def test_online_trainer_reads_turn_rates_at_the_env_omega_max(tmp_path):
+    """Over ROS the turn-change term converts the state's omega back to rad/s with gazebo_env's omega_max."""
+    from drl_nav.agents.online import OnlineTrainer
+
+    config = TrainerConfig(turn_change_penalty=1.0, proximity_penalty=0.0, progress_shaping=0.0)
+    rewards = {}
+    for omega_max in (1.0, 0.5):
+        trainer = OnlineTrainer(AgentConfig(), config, str(tmp_path / str(omega_max)), omega_max=omega_max)
+        assert trainer.training_reward.omega_max == omega_max
+        before, after = np.full(24, 0.5, np.float32), np.full(24, 0.5, np.float32)
+        after[-1] = 1.0  # omega from 0 to omega_max
+        rewards[omega_max] = trainer.training_reward(0.0, False, 1.0, 1.0, after, before)
+    assert rewards[1.0] == pytest.approx(-1.0) and rewards[0.5] == pytest.approx(-0.5)

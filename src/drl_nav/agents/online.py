@@ -32,11 +32,11 @@ class OnlineTrainer:
 
     def __init__(self, agent_config: AgentConfig, trainer_config: TrainerConfig, run_dir: str,
                  state_dim: int = 24, action_dim: int = 2, extra_config: Optional[Mapping[str, Any]] = None,
-                 sector_range_scale: float = 10.0):
+                 sector_range_scale: float = 10.0, omega_max: float = 1.0):
         torch.set_num_threads(trainer_config.torch_threads)
         self.agent_config, self.config, self.run_dir = agent_config, trainer_config, run_dir
         self.training_reward = trainer_config.training_reward(agent_config.gamma, state_dim - 4, sector_range_scale,
-                                                              path_available=False)
+                                                              path_available=False, omega_max=omega_max)
         self.learner = TD3(agent_config, state_dim, action_dim, seed=trainer_config.seed)
         self.policy = HistoryPolicy(self.learner)
         self.replay = SequenceReplayBuffer(agent_config.buffer_size, state_dim, action_dim)

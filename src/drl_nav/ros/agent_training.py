@@ -30,7 +30,7 @@ def run_training_node(config, env_config: EnvConfig) -> None:
     trainer = OnlineTrainer(build_config(AgentConfig, agent_values, source="~agent_config"),
                             build_config(TrainerConfig, trainer_values, source="~trainer"), out,
                             extra_config={"trained_over": "ros", "env": config_to_dict(env_config)},
-                            sector_range_scale=env_config.sector_range_scale)
+                            sector_range_scale=env_config.sector_range_scale, omega_max=env_config.omega_max)
     cmd = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
     wait_for_subscriber(cmd)
     state = {"episode": None, "epochs_logged": 0}
