@@ -219,4 +219,4 @@ def test_robot_launch_drives_toward_a_2d_nav_goal(roscore, tmp_path, gru_att_mod
     assert max(speeds) > 0.0 and max(speeds) <= 0.2 + 1e-6, max(speeds)  # moving, under ~max_speed
     assert "Traceback" not in launch.output()
     robot_log = roscore.processes[0].output()
-    assert "world_node: episode 1 " in robot_log and "world_node: episode 2 " not in robot_log  # no reset
+    assert "world_node: reset 1 (start-up)" in robot_log and "world_node: reset 2 " not in robot_log  # no reset

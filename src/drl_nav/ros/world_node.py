@@ -126,9 +126,10 @@ class WorldNode:
         self.map_pub.publish(conv.occupancy_msg(self.sim.occupancy_with_boxes(), stamp, self.config.map_frame))
         self.goal_pub.publish(conv.goal_msg(episode.goal, stamp, self.config.map_frame))
         self._publish_state(False, stamp)
-        rospy.loginfo("world_node: episode %d in '%s' (seed %s): start (%.2f, %.2f, %.2f), goal (%.2f, %.2f)" % (
-            self.sim.episode_count, self.sim.world.name, seed, episode.start.x, episode.start.y,
-            episode.start.yaw, episode.goal[0], episode.goal[1]))
+        # The world counts its placements (the start-up one is 1); gazebo_env numbers the episodes it runs.
+        rospy.loginfo("world_node: reset %d%s in '%s' (seed %s): start (%.2f, %.2f, %.2f), goal (%.2f, %.2f)" % (
+            self.sim.episode_count, " (start-up)" if self.sim.episode_count == 1 else "", self.sim.world.name,
+            seed, episode.start.x, episode.start.y, episode.start.yaw, episode.goal[0], episode.goal[1]))
         return episode
 
     def _publish_clock(self, stamp) -> None:
