@@ -67,11 +67,13 @@ class AgentConfig:
     expl_noise_decay_steps: int = 100_000
     """Env steps over which the exploration std falls linearly from expl_noise_start to expl_noise_end."""
     actor_preactivation_penalty: float = 0.0
-    """lambda of the actor-loss term lambda * mean(u^2), u the actor's output before the tanh.  Without it the
-    actor drives u far into the tanh's flat tails (shipped TD3: |u| > 3 on 68 % of the steps for v, up to
-    |u| = 25 for omega), where the gradient is under 1 % of its size at 0, and a memoryless policy that has
-    learned v = 0 in some state cannot unlearn it: all 8 of the shipped TD3's timeouts in 100 held-out
-    training-world episodes stand still with u_v between -2.3 and -5.8.  0 = off (sfujim/TD3)."""
+    """lambda of the actor-loss term lambda * mean(u^2), u the actor's output before the tanh; 0 = off (sfujim/TD3).
+    Without it the actors live in the tanh's flat tails: the shipped TD3 has |u_v| > 3 on 68 % of its steps in
+    100 held-out training-world episodes, the shipped GRU-Attention TD3 on 87 % (|u| up to 60), and all 8 of
+    TD3's timeouts there stand still with u_v between -2.3 and -5.8.  lambda = 0.01 keeps |u| mostly under 3 but
+    did not raise success (best.pt / last.pt, 40 epochs, 100 held-out episodes): TD3 seed 0 76 / 75 % and seed 1
+    85 / 82 % (79 and 76 % without), GRU-TD3 seed 0 89 / 88 % (92), GRU-Attention TD3 seed 0 82 / 88 % (90).
+    TD3 still stands still (20 and 13 timeouts) where its critic rates a turn higher, so it stays off."""
     train_every: int = 1
     """Run the updates every train_every env steps."""
     updates_per_train: int = 1
