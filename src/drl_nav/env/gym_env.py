@@ -1,0 +1,82 @@
+"""NavEnv as a Gymnasium environment, registered as ``drl_nav/Nav-v0``.
+
+Importing this module needs the ``gymnasium`` package and registers the id, so that::
+
+    import gymnasium
+    import drl_nav.env.gym_env  # noqa: F401  (registers drl_nav/Nav-v0)
+
+    env = gymnasium.make("drl_nav/Nav-v0", world="test1")
+
+or, in one line, ``gymnasium.make("drl_nav.env.gym_env:drl_nav/Nav-v0", world="test1")`` (Gymnasium
+imports the module before the id).  The rest of drl_nav never imports gymnasium: it is an optional
+dependency (``pip install .[gym]``), listed in requirements.txt for the development venv.
+
+Spaces: observations are ``Box(0, 1, (24,), float32)`` (the paper's state, see
+:mod:`drl_nav.env.state`), actions ``Box(-1, 1, (2,), float32)`` mapped to v in [0, v_max] m/s and
+omega in [-omega_max, omega_max] rad/s (see :func:`drl_nav.env.action_to_velocity`).  Episodes end
+as NavEnv's do: ``terminated`` on goal or collision, ``truncated`` at the world's step limit (no
+TimeLimit wrapper is added).
+"""
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Tuple
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from ..sim import SimConfig
+from .config import EnvConfig
+from .nav_env import NavEnv
+
+ENV_ID = "drl_nav/Nav-v0"
+"""The Gymnasium id of :class:`GymNavEnv`."""
+
+
+class GymNavEnv(gymnasium.Env):
+    """One robot in one world (``world``: a shipped world's name or a world YAML path).
+
+    ``config`` / ``sim_config`` and keyword ``overrides`` (``max_steps=50``, ``noise_std=0.05``...)
+    are those of :meth:`NavEnv.from_world`.  Seeding follows Gymnasium: ``reset(seed=s)`` reseeds the
+    simulator's generator (starts, goals, boxes, laser noise), ``reset()`` continues its stream, and
+    an env never seeded draws OS entropy.  ``info`` holds NavEnv's keys (``outcome``, ``pose``,
+    ``goal``, ``distance_to_goal``...) with the raw scan as the array ``scan_ranges`` (m), less the
+    simulator's life-long counters (``episode``, ``sim_time``): a seeded reset replays the same infos.
+    """
+
+    metadata: Dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, world: str = "train", config: Optional[EnvConfig] = None,
+                 sim_config: Optional[SimConfig] = None, render_mode: Optional[str] = None,
+                 **overrides: Any) -> None:
+        if render_mode is not None:
+            raise ValueError("drl_nav/Nav-v0 has no render modes (got render_mode=%r)" % render_mode)
+        self.nav = NavEnv.from_world(world, seed=None, config=config, sim_config=sim_config, **overrides)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(self.nav.observation_size,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.nav.action_size,), dtype=np.float32)
+
+    def reset(self, *, seed: Optional[int] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
+        super().reset(seed=seed)
+        observation, info = self.nav.reset(seed)
+        return observation, _plain_info(info)
+
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        observation, reward, terminated, truncated, info = self.nav.step(action)
+        return observation, float(reward), bool(terminated), bool(truncated), _plain_info(info)
+
+
+_LIFELONG_KEYS = ("episode", "sim_time")
+
+
+def _plain_info(info: Dict[str, Any]) -> Dict[str, Any]:
+    """NavEnv's info with the Scan object replaced by its ranges and without the life-long counters."""
+    plain = {key: value for key, value in info.items() if key not in _LIFELONG_KEYS}
+    scan = plain.pop("scan", None)
+    if scan is not None:
+        plain["scan_ranges"] = np.array(scan.ranges, dtype=np.float64)
+    return plain
+
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(id=ENV_ID, entry_point="drl_nav.env.gym_env:GymNavEnv")

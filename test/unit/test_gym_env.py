@@ -1,0 +1,86 @@
+"""NavEnv registered as the Gymnasium environment drl_nav/Nav-v0: spaces, the env checker, seeding, SB3."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from ros_fixtures import SRC_DIR
+
+gymnasium = pytest.importorskip("gymnasium")
+
+from drl_nav.env import NavEnv  # noqa: E402
+from drl_nav.env.gym_env import ENV_ID, GymNavEnv  # noqa: E402
+
+
+def test_make_builds_the_env_with_the_papers_spaces():
+    env = gymnasium.make(ENV_ID, world="test1")
+    assert ENV_ID == "drl_nav/Nav-v0" and isinstance(env.unwrapped, GymNavEnv)
+    assert env.observation_space == gymnasium.spaces.Box(0.0, 1.0, (24,), np.float32)
+    assert env.action_space == gymnasium.spaces.Box(-1.0, 1.0, (2,), np.float32)
+    assert env.unwrapped.nav.world.name == "test1"
+
+
+def test_passes_the_gymnasium_env_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gymnasium.make(ENV_ID, world="test1").unwrapped, skip_render_check=True)
+
+
+def run_python(code: str) -> str:
+    """``code`` in a fresh interpreter that finds drl_nav (after any sourced devel space, as in conftest.py)."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [env.get("PYTHONPATH"), str(SRC_DIR)]))
+    result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    return result.stdout.split()[-1]
+
+
+def test_one_line_make_imports_the_module():
+    """``module:id`` lets Gymnasium import drl_nav's registration itself, in a fresh interpreter."""
+    code = ("import gymnasium; env = gymnasium.make('drl_nav.env.gym_env:drl_nav/Nav-v0', world='test2'); "
+            "print(env.unwrapped.nav.world.name)")
+    assert run_python(code) == "test2"
+
+
+def test_the_core_does_not_import_gymnasium():
+    code = "import sys, drl_nav.env, drl_nav.agents, drl_nav.eval; print('gymnasium' in sys.modules)"
+    assert run_python(code) == "False"
+
+
+def test_transitions_are_navenvs_and_a_timeout_truncates():
+    env = gymnasium.make(ENV_ID, world="train", max_steps=5).unwrapped
+    nav = NavEnv.from_world("train", seed=7, max_steps=5)
+    observation, info = env.reset(seed=7)
+    expected, _ = nav.reset(7)
+    np.testing.assert_array_equal(observation, expected)
+    assert env.observation_space.contains(observation) and info["scan_ranges"].shape == (180,)
+    action = np.array([-1.0, 0.0], dtype=np.float32)  # standing still: no goal, no collision
+    for step in range(5):
+        observation, reward, terminated, truncated, info = env.step(action)
+        nav_obs, nav_reward, nav_terminated, nav_truncated, _ = nav.step(action)
+        np.testing.assert_array_equal(observation, nav_obs)
+        assert (reward, terminated, truncated) == (nav_reward, nav_terminated, nav_truncated)
+        assert isinstance(reward, float) and terminated is False and truncated is (step == 4)
+    assert info["outcome"] == "timeout"
+
+
+def test_sb3_td3_trains_a_few_hundred_steps(tmp_path):
+    sb3 = pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    env = gymnasium.make(ENV_ID, world="train")
+    model = sb3.TD3("MlpPolicy", env, learning_starts=100, buffer_size=1000, batch_size=32, seed=0, device="cpu",
+                    policy_kwargs={"net_arch": [32, 32]},
+                    action_noise=NormalActionNoise(np.zeros(2), 0.1 * np.ones(2)))
+    before = [p.detach().clone() for p in model.policy.parameters()]
+    model.learn(total_timesteps=300)
+    assert model.num_timesteps == 300 and model.replay_buffer.size() == 300
+    # 200 gradient steps after the 100 random ones: actor and critics have moved.
+    assert all(not np.array_equal(b.numpy(), a.detach().numpy()) for b, a in zip(before, model.policy.parameters()))
+    model.save(tmp_path / "td3")
+    action, _ = sb3.TD3.load(tmp_path / "td3", device="cpu").predict(env.reset(seed=0)[0], deterministic=True)
+    assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)
