@@ -14,17 +14,46 @@ from .sim.occupancy import read_yaml
 CONFIG_SECTIONS = ("agent", "trainer", "env")
 
 
-def git_commit() -> str:
-    """The checkout's commit (with ``-dirty`` for uncommitted changes), or ``unknown``."""
-    here = os.path.dirname(os.path.abspath(__file__))
+def git_commit(path: Optional[str] = None) -> str:
+    """The commit of the checkout holding ``path`` (default: this package), with ``-dirty`` for uncommitted
+    changes to tracked files, or ``unknown``.
+
+    Only read-only git commands run, with optional locks off, so that training never writes into the
+    checkout (``git status`` would refresh ``.git/index`` under ``index.lock``).
+    """
+    here = path or os.path.dirname(os.path.abspath(__file__))
+    env = dict(os.environ, GIT_OPTIONAL_LOCKS="0")
     try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True,
-                                check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
-                               capture_output=True, text=True, check=True).stdout.strip()
-        return commit + ("-dirty" if dirty else "")
+        commit = subprocess.run(["git", "--no-optional-locks", "rev-parse", "HEAD"], cwd=here, env=env,
+                                capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "--no-optional-locks", "diff", "--quiet", "HEAD", "--"], cwd=here, env=env,
+                               capture_output=True, text=True).returncode
+        if dirty not in (0, 1):
+            return commit
+        return commit + ("-dirty" if dirty == 1 else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+
+
+RUN_FILES = ("log.csv", "config.yaml", os.path.join("checkpoints", "last.pt"), os.path.join("checkpoints", "best.pt"))
+"""Files whose presence marks a directory as holding a training run."""
+
+
+class RunExistsError(ValueError):
+    """``train --out DIR`` on a directory that already holds a run, without ``--resume`` or ``--overwrite``."""
+
+
+def prepare_run_dir(out: str, resume: bool, overwrite: bool) -> None:
+    """Create ``out``; refuse one that holds a run unless resuming it or told to overwrite it (then the old
+    run's files are deleted first, so no stale best.pt or log rows survive)."""
+    found = [name for name in RUN_FILES if os.path.exists(os.path.join(out, name))]
+    if found and not resume:
+        if not overwrite:
+            raise RunExistsError("%s already holds a training run (%s); pass --resume to continue it or "
+                                 "--overwrite to replace it" % (out, ", ".join(found)))
+        for name in found:
+            os.remove(os.path.join(out, name))
+    os.makedirs(out, exist_ok=True)
 
 
 def load_recipe(config_path: Optional[str]) -> Dict[str, Dict[str, Any]]:
@@ -41,8 +70,9 @@ def load_recipe(config_path: Optional[str]) -> Dict[str, Dict[str, Any]]:
 
 def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional[int] = None,
                    epoch_steps: Optional[int] = None, resume: bool = False, config_path: Optional[str] = None,
-                   progress: bool = True) -> TrainResult:
-    """Build the configs from the recipe defaults, a YAML and the flags, then train into ``out``."""
+                   progress: bool = True, overwrite: bool = False) -> TrainResult:
+    """Build the configs from the recipe defaults, a YAML and the flags, then train into ``out``
+    (see :func:`prepare_run_dir` for a directory that already holds a run)."""
     recipe = load_recipe(config_path)
     agent_values = dict(recipe.get("agent") or {}, agent=agent)
     trainer_values = dict(recipe.get("trainer") or {}, seed=seed, progress=progress)
@@ -65,5 +95,5 @@ def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional
         "env_overrides": env_overrides,
         "commit": git_commit(),
     }
-    os.makedirs(out, exist_ok=True)
+    prepare_run_dir(out, resume, overwrite)
     return train(agent_config, trainer_config, make_env, out, resume=resume, extra_config=extra)

@@ -5,12 +5,15 @@ it loads with ``weights_only=True`` (no code runs on load).  numpy arrays are st
 """
 from __future__ import annotations
 
+import glob
 import os
 import tempfile
-from typing import Any, Dict
+from typing import Any, Dict, Iterable, List
 
 import numpy as np
 import torch
+
+from drl_nav.agents.runlog import umask_file_mode
 
 FORMAT = "drl_nav.agents/1"
 """Value of the ``format`` key written into every checkpoint."""
@@ -38,12 +41,24 @@ def tensors_to_arrays(value: Any) -> Any:
     return value
 
 
+def remove_orphaned_temporaries(folder: str, names: Iterable[str]) -> List[str]:
+    """Delete the temporary files that :func:`save_atomic` (or a kill during it) left for ``names`` in
+    ``folder``; return their paths."""
+    removed = []
+    for name in names:
+        for path in glob.glob(os.path.join(glob.escape(folder), ".%s.*.tmp" % glob.escape(name))):
+            os.remove(path)
+            removed.append(path)
+    return removed
+
+
 def save_atomic(payload: Dict[str, Any], path: str) -> None:
     """Write ``payload`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
     handle, tmp = tempfile.mkstemp(prefix=".%s." % os.path.basename(path), suffix=".tmp", dir=folder)
     try:
+        os.fchmod(handle, umask_file_mode())
         with os.fdopen(handle, "wb") as stream:
             torch.save(payload, stream)
             stream.flush()

@@ -157,6 +157,11 @@ class TrainerConfig:
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""
 
     def __post_init__(self) -> None:
+        for name, minimum in (("epochs", 1), ("steps_per_epoch", 1), ("eval_episodes", 1), ("select_episodes", 0),
+                              ("torch_threads", 1)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+                raise ValueError("%s must be an integer >= %d, got %r" % (name, minimum, value))
         if self.progress_distance not in ("path", "euclidean"):
             raise ValueError("progress_distance must be 'path' or 'euclidean', got '%s'" % self.progress_distance)
 

@@ -23,12 +23,20 @@ LOG_COLUMNS = (
 those of the selection episodes that choose best.pt (empty when the run has none)."""
 
 
+def umask_file_mode() -> int:
+    """The mode ``open()`` gives a new file under the process umask (mkstemp's files are always 0600)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def write_text_atomic(text: str, path: str) -> None:
     """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
     handle, tmp = tempfile.mkstemp(prefix=".%s." % os.path.basename(path), suffix=".tmp", dir=folder)
     try:
+        os.fchmod(handle, umask_file_mode())
         with os.fdopen(handle, "w") as stream:
             stream.write(text)
         os.replace(tmp, path)

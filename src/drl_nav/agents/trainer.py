@@ -16,13 +16,20 @@ from __future__ import annotations
 import math
 import os
 import time
+import warnings
 from collections import deque
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
 
-from drl_nav.agents.checkpoint import CheckpointError, arrays_to_tensors, load_checkpoint, tensors_to_arrays
+from drl_nav.agents.checkpoint import (
+    CheckpointError,
+    arrays_to_tensors,
+    load_checkpoint,
+    remove_orphaned_temporaries,
+    tensors_to_arrays,
+)
 from drl_nav.agents.config import AgentConfig, TrainerConfig
 from drl_nav.agents.cpu import cpu_settings
 from drl_nav.agents.policy import HistoryPolicy
@@ -90,6 +97,9 @@ class Trainer:
 
     def _run(self, resume: bool) -> TrainResult:
         last = os.path.join(self.checkpoint_dir, "last.pt")
+        remove_orphaned_temporaries(self.checkpoint_dir, ("last.pt", "best.pt"))
+        remove_orphaned_temporaries(self.run_dir, ("log.csv", "config.yaml"))
+        warn_if_no_updates(self.agent_config, self.config)
         if resume and os.path.exists(last):
             self._restore(last)
         write_config_yaml(self.full_config, os.path.join(self.run_dir, "config.yaml"))
@@ -226,6 +236,20 @@ def train(agent_config: AgentConfig, trainer_config: TrainerConfig, make_env: Ca
     """Train in ``run_dir`` (see the module docstring); ``resume`` continues from ``checkpoints/last.pt``."""
     trainer = Trainer(agent_config, trainer_config, make_env, run_dir, state_dim, action_dim, extra_config)
     return trainer.run(resume=resume)
+
+
+class TrainingWarning(UserWarning):
+    """A run that will run but cannot learn what its user expects (e.g. shorter than its random start)."""
+
+
+def warn_if_no_updates(agent_config: AgentConfig, trainer_config: TrainerConfig) -> None:
+    """Warn when the whole run stays within ``start_steps``: no update runs, the checkpoints hold a random policy."""
+    total = trainer_config.epochs * trainer_config.steps_per_epoch
+    if total <= agent_config.start_steps:
+        warnings.warn("the run has %d env steps (%d epochs x %d), not more than agent.start_steps = %d random "
+                      "steps: no gradient update will run and the checkpoints hold an untrained policy; train "
+                      "longer or lower start_steps" % (total, trainer_config.epochs, trainer_config.steps_per_epoch,
+                                                       agent_config.start_steps), TrainingWarning, stacklevel=3)
 
 
 def selection_score(row: Mapping[str, Any]) -> float:
