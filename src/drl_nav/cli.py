@@ -58,6 +58,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     result = train_from_cli(
         agent=args.agent, world=args.world, seed=args.seed, epochs=args.epochs, epoch_steps=args.epoch_steps,
         out=args.out, resume=args.resume, config_path=args.config, progress=not args.no_progress,
+        overwrite=args.overwrite,
     )
     last = result.rows[-1] if result.rows else {}
     print("trained %s in %s: %d epochs, final R_epoch %.1f, success %.0f %%, wall %.0f s" % (
@@ -170,6 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--epoch-steps", type=int, default=None, help="env steps per epoch (default: the recipe's)")
     train.add_argument("--out", required=True, help="run directory: log.csv, config.yaml, checkpoints/")
     train.add_argument("--resume", action="store_true", help="continue from OUT/checkpoints/last.pt")
+    train.add_argument("--overwrite", action="store_true", help="replace a run already in OUT (default: refuse)")
     train.add_argument("--config", default=None,
                        help="YAML with 'agent:' and 'trainer:' sections overriding the recipe's defaults")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
