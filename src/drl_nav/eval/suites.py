@@ -1,0 +1,103 @@
+"""Named evaluation suites: ``python -m drl_nav evaluate --model M --suite NAME``.
+
+A suite is a fixed set of worlds with its own protocol and score (``barn``: the BARN benchmark, see
+:mod:`drl_nav.eval.barn`).  Each one is a function of :class:`SuiteOptions` that writes its outputs
+into ``options.out`` and returns its summary (a JSON-able dict).  To add one::
+
+    from drl_nav.eval.suites import SuiteOptions, register_suite
+
+    def run_my_suite(options: SuiteOptions) -> dict:
+        ...
+
+    register_suite("my_suite", run_my_suite, "one line for --help")
+
+A module that registers suites is imported by :func:`get_suite` through :data:`SUITE_MODULES`, so the
+CLI needs no edit when a suite is added; the suite's module (and torch) is imported only when it runs.
+"""
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+from ..config import suggest_key
+
+
+@dataclass(frozen=True)
+class SuiteOptions:
+    """What ``evaluate --suite`` passes to a suite (the CLI's flags; each suite reads those it needs)."""
+
+    models: Tuple[str, ...]
+    """Model directories, checkpoints, or 'dwa' (as ``evaluate --model``)."""
+    out: str
+    """Output directory."""
+    runs: Optional[int] = None
+    """Runs per world; ``None``: the suite's default."""
+    seed: int = 20_000
+    """Reset seed of run 0 (run i uses seed + i): the sensor-noise stream."""
+    noise_std: Optional[float] = None
+    """Laser range noise of every run, m; ``None``: the suite's protocol."""
+    footprint_radius: Optional[float] = None
+    """Robot footprint radius, m; ``None``: the robot's own (``RobotConfig.radius``)."""
+    data: Optional[str] = None
+    """The suite's worlds (BARN: a folder or the tarball); ``None``: the data shipped with drl_nav."""
+    baseline: bool = True
+    """Add the DWA baseline when it is not among ``models``."""
+    jobs: int = 0
+    """Worker processes (0: one per CPU core)."""
+    max_steps: Optional[int] = None
+    """Override the suite's step limit (for quick runs)."""
+    progress: bool = True
+    """Progress lines on stderr."""
+    extra: Dict[str, Any] = field(default_factory=dict)
+    """Suite-specific settings a caller passes through (keys the suite documents)."""
+
+
+SuiteRunner = Callable[[SuiteOptions], Dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A registered suite: its name, the function that runs it and a line for ``--help``."""
+
+    name: str
+    run: SuiteRunner
+    description: str = ""
+
+
+_SUITES: Dict[str, Suite] = {}
+
+SUITE_MODULES: List[str] = ["drl_nav.eval.barn"]
+"""Modules that register suites when imported (append yours here)."""
+
+
+def register_suite(name: str, run: SuiteRunner, description: str = "") -> Suite:
+    """Register ``run`` as suite ``name`` (a second registration of one name replaces the first)."""
+    suite = Suite(name=name, run=run, description=description)
+    _SUITES[name] = suite
+    return suite
+
+
+def _import_suite_modules() -> None:
+    for module in SUITE_MODULES:
+        importlib.import_module(module)
+
+
+def suite_names() -> List[str]:
+    """Names of every registered suite, sorted."""
+    _import_suite_modules()
+    return sorted(_SUITES)
+
+
+def get_suite(name: str) -> Suite:
+    """The suite called ``name``; an unknown name raises ValueError listing the valid ones."""
+    _import_suite_modules()
+    if name not in _SUITES:
+        names = sorted(_SUITES)
+        raise ValueError("unknown suite '%s'%s; suites: %s" % (name, suggest_key(name, names), ", ".join(names)))
+    return _SUITES[name]
+
+
+def run_suite(name: str, options: SuiteOptions) -> Dict[str, Any]:
+    """Run suite ``name`` with ``options``; returns its summary."""
+    return get_suite(name).run(options)
