@@ -12,6 +12,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence, TextIO
 
 import yaml
 
+from .tensorboard_log import mirror_rows
+
 WALL_TIME_COLUMNS = ("env_steps_per_s", "updates_per_s", "wall_time_s")
 """Columns that depend on the machine's speed; everything else is reproducible from the seed."""
 LOG_COLUMNS = (
@@ -54,6 +56,7 @@ def write_log_csv(rows: Sequence[Mapping[str, Any]], path: str) -> None:
     for row in rows:
         writer.writerow({k: _format(row.get(k, float("nan"))) for k in LOG_COLUMNS})
     write_text_atomic(buffer.getvalue(), path)
+    mirror_rows(rows, os.path.dirname(os.path.abspath(path)))  # the same rows as TensorBoard events
 
 
 def read_log_csv(path: str) -> list:
