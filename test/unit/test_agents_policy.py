@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from drl_nav.agents import TD3, AgentConfig, HistoryPolicy, ObservationHistory, evaluate
-from drl_nav.agents.toy_env import PointGoalEnv
+from toy_env import PointGoalEnv
 
 AGENTS_DIR = pathlib.Path(__file__).resolve().parents[2] / "src" / "drl_nav" / "agents"
 SMALL = dict(hidden_sizes=(32, 32), gru_hidden=16, attention_size=8, history_length=4)

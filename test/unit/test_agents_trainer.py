@@ -13,8 +13,8 @@ import yaml
 from drl_nav.agents import TD3, AgentConfig, HistoryPolicy, Trainer, TrainerConfig, evaluate, train
 from drl_nav.agents.checkpoint import CheckpointError, load_checkpoint
 from drl_nav.agents.runlog import LOG_COLUMNS, WALL_TIME_COLUMNS, ProgressBar, read_log_csv
-from drl_nav.agents.toy_env import PointGoalEnv
 from drl_nav.agents.trainer import best_row, has_selection, selection_score
+from toy_env import PointGoalEnv
 
 SMALL = dict(hidden_sizes=(32, 32), gru_hidden=16, attention_size=8, history_length=4, batch_size=16)
 
@@ -39,6 +39,7 @@ def configs(agent: str = "gru_attention_td3", epochs: int = 1, steps: int = 1000
     return agent_config, trainer_config
 
 
+@pytest.mark.slow
 def test_same_seed_gives_identical_transitions_and_losses(tmp_path):
     runs = []
     for name in ("a", "b"):

@@ -6,6 +6,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from ros_fixtures import REPO_ROOT
 
 RECIPE = "trainer:\n  eval_episodes: 2\n  select_episodes: 2\nagent:\n  start_steps: 100\n  buffer_size: 5000\n"
@@ -18,6 +20,7 @@ def run(*args, timeout=300):
     return result.stdout
 
 
+@pytest.mark.slow
 def test_train_then_resume_then_evaluate(tmp_path):
     recipe = tmp_path / "recipe.yaml"
     recipe.write_text(RECIPE)
@@ -30,18 +33,19 @@ def test_train_then_resume_then_evaluate(tmp_path):
     assert [int(r["epoch"]) for r in rows] == [1, 2] and int(rows[-1]["env_steps"]) == 400
     assert (out / "checkpoints" / "best.pt").is_file() and "commit" in (out / "config.yaml").read_text()
     text = run("evaluate", "--model", out, "--model", "dwa", "--world", "test1", "--episodes", 3, "--out",
-               tmp_path / "eval", "--no-progress")
+               tmp_path / "eval", "--no-progress", "--jobs", 1)
     metrics = json.loads((tmp_path / "eval" / "metrics.json").read_text())
     assert set(metrics) == {"gru_attention_td3", "dwa"} and metrics["dwa"]["test1"]["n_episodes"] == 3
     assert "report.md" in text or (tmp_path / "eval" / "report.md").is_file()
 
 
+@pytest.mark.slow
 def test_experiment_trains_and_evaluates_each_seed(tmp_path):
     recipe = tmp_path / "recipe.yaml"
     recipe.write_text(RECIPE)
     out = tmp_path / "exp"
     text = run("experiment", "--agents", "td3", "--seeds", "0,1", "--epochs", 1, "--epoch-steps", 150,
-               "--world", "test1", "--episodes", 2, "--config", recipe, "--out", out)
+               "--world", "test1", "--episodes", 2, "--config", recipe, "--jobs", 1, "--out", out)
     summary = json.loads((out / "experiment.json").read_text())["summary"]
     assert summary["td3"]["test1"]["success_rate"][2] == 2  # two seeds aggregated
     assert "±" in text and (out / "runs" / "td3" / "seed_1" / "log.csv").is_file()
@@ -49,7 +53,7 @@ def test_experiment_trains_and_evaluates_each_seed(tmp_path):
     metrics = out / "eval" / "seed_0" / "td3" / "metrics.json"
     stamp = metrics.stat().st_mtime_ns
     run("experiment", "--agents", "td3", "--seeds", "0,2", "--epochs", 1, "--epoch-steps", 150,
-        "--world", "test1", "--episodes", 2, "--config", recipe, "--out", out)
+        "--world", "test1", "--episodes", 2, "--config", recipe, "--jobs", 1, "--out", out)
     assert metrics.stat().st_mtime_ns == stamp
     assert json.loads((out / "experiment.json").read_text())["seeds"] == [0, 2]
 

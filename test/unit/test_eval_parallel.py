@@ -40,12 +40,14 @@ def both(tmp_path_factory):
     return outs
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["episodes.csv", "metrics.json", "trajectories.json"])
 def test_two_workers_write_the_same_results_as_one_process(both, name):
     one, two = ((both[j] / name).read_text() for j in (1, 2))
     assert one.replace(str(both[1]), "OUT") == two.replace(str(both[2]), "OUT")
 
 
+@pytest.mark.slow
 def test_two_workers_write_every_bag(both):
     for jobs in (1, 2):
         bags = sorted(p.relative_to(both[jobs]) for p in both[jobs].glob("bags/*/*/*.bag"))
