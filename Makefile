@@ -3,6 +3,7 @@
 #   make setup   Debian ROS packages (only those missing), .venv with requirements.txt, and the catkin
 #                workspace .catkin_ws/ whose devel space holds the generated drl_nav.msg / drl_nav.srv.
 #   make test    setup + lint + the whole pytest suite inside the venv with the devel space sourced.
+#   make test-fast  venv + the unit tests not marked `ros` or `slow` (no catkin build, no roscore).
 #   make lint    ruff.
 #   make demo    setup + `python -m drl_nav demo $(DEMO_ARGS)`.
 #   make shell   an interactive shell with that same environment.
@@ -45,7 +46,7 @@ APT_PACKAGES := \
   ros-rosgraph-msgs rviz xvfb imagemagick
 SUDO := $(if $(filter 0,$(shell id -u)),,sudo)
 
-.PHONY: setup apt venv catkin package-view test lint demo shell clean distclean
+.PHONY: setup apt venv catkin package-view test test-fast lint demo shell clean distclean
 
 setup: apt venv catkin
 
@@ -96,6 +97,10 @@ lint: venv
 # DRL_NAV_REQUIRE_ROS=1: tests marked `ros` fail, rather than skip, when the devel space is unusable.
 test: setup lint
 	$(ROS_ENV) && DRL_NAV_REQUIRE_ROS=1 python -m pytest test -q
+
+# The tier to run while editing: under 90 s on two cores.
+test-fast: venv
+	$(VENV)/bin/python3 -m pytest test/unit -q -m "not ros and not slow"
 
 demo: setup
 	$(ROS_ENV) && python -m drl_nav demo $(DEMO_ARGS)
