@@ -103,7 +103,7 @@ def test_run_directory_holds_config_log_and_checkpoints(tmp_path):
 
 def test_progress_bar_redraws_one_line():
     stream = io.StringIO()
-    bar = ProgressBar(1000, stream=stream, min_interval_s=0.0)
+    bar = ProgressBar(1000, stream=stream, min_interval_s=0.0, interactive=True)
     bar.update(1, 2, 500, 0.25, float("nan"))
     bar.update(2, 2, 1000, 0.5, 3.0)
     bar.close()

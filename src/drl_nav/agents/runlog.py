@@ -77,16 +77,23 @@ def _format(value: Any) -> str:
 
 
 class ProgressBar:
-    """``[#####.....] epoch 3/100 step 12000/500000 success 0.45 R_epoch 12.30`` redrawn in place on stderr."""
+    """``[#####.....] epoch 3/100 step 12000/500000 success 0.45 R_epoch 12.30`` redrawn in place on stderr.
+
+    On a stream that is not a terminal (a file, a CI log) there are no ``\\r`` redraws: one plain line
+    per forced update (each epoch's end) and at most one more every ``line_interval_s`` seconds.
+    ``interactive`` (default: ``stream.isatty()``) chooses between the two.
+    """
 
     def __init__(self, total_steps: int, enabled: bool = True, stream: Optional[TextIO] = None,
-                 width: int = 24, min_interval_s: float = 0.2) -> None:
+                 width: int = 24, min_interval_s: float = 0.2, interactive: Optional[bool] = None,
+                 line_interval_s: float = 60.0) -> None:
         self.total_steps = max(1, total_steps)
         self.enabled = enabled
         self.stream = stream if stream is not None else sys.stderr
         self.width = width
-        self.min_interval_s = min_interval_s
-        self._last = 0.0
+        self.interactive = _is_terminal(self.stream) if interactive is None else interactive
+        self.min_interval_s = min_interval_s if self.interactive else line_interval_s
+        self._last = -math.inf  # the first update always draws
         self._length = 0
 
     def update(self, epoch: int, epochs: int, step: int, success: float, r_epoch: float,
@@ -100,6 +107,10 @@ class ProgressBar:
         line = "[%s%s] epoch %d/%d step %d/%d success %s R_epoch %s" % (
             "#" * filled, "." * (self.width - filled), epoch, epochs, step, self.total_steps,
             "-" if math.isnan(success) else "%.2f" % success, "-" if math.isnan(r_epoch) else "%.2f" % r_epoch)
+        if not self.interactive:
+            self.stream.write(line + "\n")
+            self.stream.flush()
+            return
         self.stream.write("\r" + line + " " * max(0, self._length - len(line)))
         self.stream.flush()
         self._length = len(line)
@@ -109,6 +120,11 @@ class ProgressBar:
             self.stream.write("\n")
             self.stream.flush()
         self._length = 0
+
+
+def _is_terminal(stream: TextIO) -> bool:
+    isatty = getattr(stream, "isatty", None)
+    return bool(isatty and isatty())
 
 
 def rates(outcomes: Sequence[str]) -> Dict[str, float]:
