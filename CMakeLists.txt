@@ -15,6 +15,8 @@ add_message_files(
   FILES
   Contact.msg
   EpisodeResult.msg
+  Mover.msg
+  MoverArray.msg
   NavState.msg
 )
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generate the four shipped worlds: ``worlds/<name>.pgm`` + ``worlds/<name>.yaml``.
+"""Generate the shipped worlds: ``worlds/<name>.pgm`` + ``worlds/<name>.yaml``.
 
 Usage::
 
@@ -23,6 +23,12 @@ fixed obstacles, starts and goals partly or fully random.
 * ``test3`` (20 x 20 m): a staircase barrier with three ways through (a narrow
   channel on each side and a narrow door in the middle), pockets that open
   towards the start, a dead-end channel; the same start and goal as ``test2``.
+* ``test4`` (10 x 10 m): ``test1``'s layout and boxes with 5 moving obstacles (discs and boxes;
+  bouncing, patrolling and random-walking); the same starts, goals and boxes as ``test1`` seed
+  for seed.
+* ``crossing`` (12 x 8 m): an east-west corridor crossed by two north-south ones; movers bounce
+  up and down the crossings, across the robot's way from the west end to the east end.
+* ``train_movers`` (10 x 10 m): ``train`` with 4 movers, for training among moving obstacles.
 
 Images follow map_server's conventions: 8-bit binary PGM (P5), 254 = free,
 0 = occupied, ``negate: 0``, thresholds 0.65 / 0.196, origin at the lower-left
@@ -257,7 +263,64 @@ def test3_world() -> WorldSpec:
     )
 
 
-WORLDS = (train_world, test1_world, test2_world, test3_world)
+def test4_world() -> WorldSpec:
+    spec = test1_world()
+    spec.scenario["movers"] = {
+        "count": 5, "shape": "mixed", "radius_range": [0.15, 0.3], "size_range": [0.3, 0.6],
+        "speed_range": [0.2, 0.6], "motion": "mixed", "region": [0.5, 0.5, 9.5, 9.5],
+    }
+    return WorldSpec(
+        "test4",
+        "Test world IV, 10 x 10 m: test world I's layout, random start, goal and 5 boxes, and 5 moving "
+        "obstacles (discs and boxes, 0.2-0.6 m/s; bouncing, patrolling or random-walking).",
+        10, 10, spec.obstacles, spec.scenario,
+    )
+
+
+def crossing_world() -> WorldSpec:
+    obstacles = outer_walls(12, 8) + [
+        # Solid blocks leave a 2 m wide east-west corridor (y 3-5) and two 1.5 m wide north-south
+        # crossings (x 3.5-5 and 7-8.5) from the bottom wall to the top wall.
+        rect(0, 0, 3.5, 3), rect(5, 0, 7, 3), rect(8.5, 0, 12, 3),
+        rect(0, 5, 3.5, 8), rect(5, 5, 7, 8), rect(8.5, 5, 12, 8),
+    ]
+    scenario = {
+        "spawn_region": [0.6, 3.4, 1.6, 4.6],
+        "goal_region": [10.4, 3.4, 11.4, 4.6],
+        "min_goal_distance": 2.0,
+        # ~10 m of corridor: 30 s leaves time to wait for the crossing traffic.
+        "max_steps": 300,
+        "boxes": {"count": 0},
+        "movers": {
+            "count": 5, "shape": "mixed", "radius_range": [0.15, 0.3], "size_range": [0.3, 0.5],
+            "speed_range": [0.3, 0.7], "motion": "bounce", "region": [3.5, 0.15, 8.5, 7.85],
+            # Up or down the crossings, within about 11 degrees of north or south.
+            "heading_range": [1.37, 1.77],
+        },
+    }
+    return WorldSpec(
+        "crossing",
+        "Crossing world, 12 x 8 m: a 2 m east-west corridor crossed by two 1.5 m north-south ones; 5 movers "
+        "(0.3-0.7 m/s) bounce up and down the crossings; random start at the west end, goal at the east end.",
+        12, 8, obstacles, scenario,
+    )
+
+
+def train_movers_world() -> WorldSpec:
+    spec = train_world()
+    spec.scenario["movers"] = {
+        "count": 4, "shape": "mixed", "radius_range": [0.15, 0.3], "size_range": [0.3, 0.6],
+        "speed_range": [0.1, 0.6], "motion": "mixed", "region": [0.5, 0.5, 9.5, 9.5],
+    }
+    return WorldSpec(
+        "train_movers",
+        "Training world with movers, 10 x 10 m: the training world, its random start, goal and 5 boxes, and "
+        "4 moving obstacles (discs and boxes, 0.1-0.6 m/s; bouncing, patrolling or random-walking).",
+        10, 10, spec.obstacles, spec.scenario, min_gap=spec.min_gap,
+    )
+
+
+WORLDS = (train_world, test1_world, test2_world, test3_world, test4_world, crossing_world, train_movers_world)
 
 
 # ---------------------------------------------------------------------- design rule

@@ -6,7 +6,8 @@ It is looked for, in order:
 1. the path in ``DRL_NAV_RAYCAST_LIB``;
 2. ``<prefix>/lib/`` for each prefix of ``CMAKE_PREFIX_PATH`` and each directory of
    ``LD_LIBRARY_PATH`` (a sourced devel or install space sets both);
-3. the devel space ``.catkin_ws/devel/lib/`` of this checkout.
+3. the devel space ``.catkin_ws/devel/lib/`` of this checkout;
+4. this module's directory, where ``pip install .`` builds it (setup.py).
 
 Without it (e.g. the core run straight from ``src/``) :func:`cast_function` returns None and the
 numpy path is used.  ``DRL_NAV_PURE_PYTHON=1`` forces the numpy path.
@@ -31,6 +32,7 @@ _CHECKOUT = Path(__file__).resolve().parents[3]
 
 _log = logging.getLogger(__name__)
 _loaded: List[Optional[Callable]] = []  # memo: [the C function or None], filled on first use
+_loaded_shapes: List[Optional[Callable]] = [None]  # drl_nav_cast_shapes of the library _load found, if any
 
 
 def candidate_paths() -> List[str]:
@@ -46,6 +48,7 @@ def candidate_paths() -> List[str]:
         if directory:
             paths.append(os.path.join(directory, LIBRARY_NAME))
     paths.append(str(_CHECKOUT / ".catkin_ws" / "devel" / "lib" / LIBRARY_NAME))
+    paths.append(str(Path(__file__).resolve().parent / LIBRARY_NAME))  # pip install: built beside this module
     return paths
 
 
@@ -67,10 +70,26 @@ def _load() -> Optional[Callable]:
         # t_max, resolution, max_range, out
         function.argtypes = [grid, i, i, d, d, d, d, vector, vector, i, d, d, d, out]
         function.restype = ctypes.c_int
+        _loaded_shapes[0] = _shapes_function(library, vector, out)
         _log.debug("ray casting with %s", path)
         return function
     _log.debug("%s not found; ray casting with numpy", LIBRARY_NAME)
     return None
+
+
+def _shapes_function(library: ctypes.CDLL, vector: type, out: type) -> Optional[Callable]:
+    """``drl_nav_cast_shapes`` of ``library``, or None in a library built before it existed."""
+    try:
+        function = library.drl_nav_cast_shapes
+    except AttributeError:
+        _log.debug("%s has no drl_nav_cast_shapes (rebuild it); movers are cast with numpy", LIBRARY_NAME)
+        return None
+    shapes = ndpointer(np.float64, ndim=2, flags="C_CONTIGUOUS")
+    d, i = ctypes.c_double, ctypes.c_int
+    # x, y, cos_heading, sin_heading, beam_cos, beam_sin, n, shapes, n_shapes, max_range, ranges
+    function.argtypes = [d, d, d, d, vector, vector, i, shapes, i, d, out]
+    function.restype = None
+    return function
 
 
 def cast_function() -> Optional[Callable]:
@@ -80,3 +99,10 @@ def cast_function() -> Optional[Callable]:
     if not _loaded:
         _loaded.append(_load())
     return _loaded[0]
+
+
+def cast_shapes_function() -> Optional[Callable]:
+    """``drl_nav_cast_shapes`` of the library (see raycast.c), or None: not found, too old, or numpy forced."""
+    if cast_function() is None:
+        return None
+    return _loaded_shapes[0]

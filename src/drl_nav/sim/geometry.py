@@ -81,3 +81,37 @@ def same_component(free: np.ndarray, a_rc, b_rc) -> bool:
             return False
     _, labels = cv2.connectedComponents(free.astype(np.uint8), connectivity=8)
     return bool(labels[a_rc] == labels[b_rc])
+
+
+def rounded_box_hits_grid(blocked: np.ndarray, resolution: float, origin_xy, cx: float, cy: float, hx: float,
+                          hy: float, radius: float) -> bool:
+    """Does a rounded box overlap a blocked square?
+
+    The shape is the axis-aligned box of half sizes ``hx``, ``hy`` (m) centred on (cx, cy), grown
+    by ``radius`` (m): a disc when ``hx = hy = 0``, a plain box when ``radius = 0``.  Touching a
+    square's border is no overlap; a shape whose bounding box leaves the grid overlaps.
+    """
+    res = resolution
+    x0 = (cx - hx - radius - origin_xy[0]) / res
+    x1 = (cx + hx + radius - origin_xy[0]) / res
+    y0 = (cy - hy - radius - origin_xy[1]) / res
+    y1 = (cy + hy + radius - origin_xy[1]) / res
+    c_lo, c_hi = int(np.floor(x0)), int(np.floor(x1))
+    r_lo, r_hi = int(np.floor(y0)), int(np.floor(y1))
+    height, width = blocked.shape
+    if c_lo < 0 or r_lo < 0 or c_hi >= width or r_hi >= height:
+        return True
+    rows, cols = np.nonzero(blocked[r_lo: r_hi + 1, c_lo: c_hi + 1])
+    if rows.size == 0:
+        return False
+    # Each square [c, c+1] x [r, r+1] in cells, against the core box in cells.
+    gx, gy, bx, by = (cx - origin_xy[0]) / res, (cy - origin_xy[1]) / res, hx / res, hy / res
+    cols = cols + c_lo
+    rows = rows + r_lo
+    ddx = np.maximum(np.maximum(cols - (gx + bx), (gx - bx) - (cols + 1)), 0.0)
+    ddy = np.maximum(np.maximum(rows - (gy + by), (gy - by) - (rows + 1)), 0.0)
+    if radius > 0.0:
+        return bool((ddx * ddx + ddy * ddy < (radius / res) ** 2).any())
+    inside_x = (cols < gx + bx) & (cols + 1 > gx - bx)
+    inside_y = (rows < gy + by) & (rows + 1 > gy - by)
+    return bool((inside_x & inside_y).any())

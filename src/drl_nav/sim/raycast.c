@@ -94,3 +94,66 @@ int drl_nav_cast(const uint8_t *blocked, int height, int width, double ox, doubl
     }
     return 0;
 }
+
+/*
+ * Lowers ranges[i] (m) of n beams to the distance at which beam i enters one of n_shapes moving
+ * shapes, where that is nearer and within max_range (m).  Positions are map-frame m: the sensor
+ * at (x, y) with heading (cos_heading, sin_heading), beam i at angle (beam_cos[i], beam_sin[i])
+ * relative to it.  shapes holds rows cx, cy, hx, hy, r: a disc of radius r when r > 0, else the
+ * axis-aligned box of half sizes hx, hy.  A sensor inside a shape reads 0 on every beam.  The
+ * numpy path (raycast.py, cast_shapes_numpy) runs the same operations in the same order.
+ */
+void drl_nav_cast_shapes(double x, double y, double cos_heading, double sin_heading, const double *beam_cos,
+                         const double *beam_sin, int n, const double *shapes, int n_shapes, double max_range,
+                         double *ranges)
+{
+    int i, k;
+    for (i = 0; i < n; ++i) {
+        const double dx = beam_cos[i] * cos_heading - beam_sin[i] * sin_heading;
+        const double dy = beam_cos[i] * sin_heading + beam_sin[i] * cos_heading;
+        double best = ranges[i];
+        for (k = 0; k < n_shapes; ++k) {
+            const double *s = shapes + 5 * k;
+            double t;
+            if (s[4] > 0.0) {
+                const double mx = x - s[0];
+                const double my = y - s[1];
+                const double b = mx * dx + my * dy;
+                const double c = mx * mx + my * my - s[4] * s[4];
+                if (c <= 0.0) {
+                    t = 0.0;
+                } else {
+                    const double disc = b * b - c;
+                    if (disc < 0.0 || b >= 0.0)
+                        continue;
+                    t = -b - sqrt(disc);
+                }
+            } else {
+                const double xmin = s[0] - s[2], xmax = s[0] + s[2];
+                const double ymin = s[1] - s[3], ymax = s[1] + s[3];
+                double near = -INFINITY, far = INFINITY;
+                if (dx != 0.0) {
+                    const double t1 = (xmin - x) / dx, t2 = (xmax - x) / dx;
+                    near = t1 < t2 ? t1 : t2;
+                    far = t1 < t2 ? t2 : t1;
+                } else if (!(x > xmin && x < xmax)) {
+                    continue;
+                }
+                if (dy != 0.0) {
+                    const double t1 = (ymin - y) / dy, t2 = (ymax - y) / dy;
+                    const double lo = t1 < t2 ? t1 : t2, hi = t1 < t2 ? t2 : t1;
+                    near = lo > near ? lo : near;
+                    far = hi < far ? hi : far;
+                } else if (!(y > ymin && y < ymax)) {
+                    continue;
+                }
+                if (near > far || far <= 0.0)
+                    continue;
+                t = near > 0.0 ? near : 0.0;
+            }
+            if (t <= max_range && t < best)
+                best = t;
+        }
+        ranges[i] = best;
+    }
+}

@@ -35,7 +35,7 @@ import math
 import cv2
 import numpy as np
 
-from ._raycast_c import cast_function
+from ._raycast_c import cast_function, cast_shapes_function
 
 _ONE_BATCH = 8  # brackets up to this many cells are tested together; longer ones in a second batch
 
@@ -67,6 +67,7 @@ class RayCaster:
         self.max_range = float(max_range)
         self._t_max = self.max_range / self.resolution
         self._cast_c = cast_function()
+        self._cast_shapes_c = cast_shapes_function()
         self.set_grid(blocked)
         self.set_beams(np.zeros(1) if beam_angles is None else beam_angles)
 
@@ -129,6 +130,27 @@ class RayCaster:
             self._t_max + 1.0, self.resolution, self.max_range, out,
         )
         return out
+
+    @property
+    def shapes_backend(self) -> str:
+        """``"c"`` when :meth:`cast_shapes` runs the compiled library, ``"numpy"`` otherwise."""
+        return "numpy" if self._cast_shapes_c is None else "c"
+
+    def cast_shapes(self, x: float, y: float, heading: float, shapes: np.ndarray, ranges: np.ndarray) -> np.ndarray:
+        """Lower ``ranges`` (m, from :meth:`cast` at the same pose) in place to the moving shapes' ranges.
+
+        ``shapes`` is an ``(n, 5)`` float64 array of rows ``cx, cy, hx, hy, r`` in the map frame, m: a
+        disc of radius ``r`` when ``r > 0``, else the axis-aligned box of half sizes ``hx``, ``hy``.
+        A beam's range becomes the distance at which it enters the nearest shape, when that is
+        nearer and within ``max_range``; a sensor inside a shape reads 0.  Returns ``ranges``.
+        """
+        if shapes.shape[0] == 0:
+            return ranges
+        if self._cast_shapes_c is None:
+            return cast_shapes_numpy(x, y, heading, self._cos, self._sin, shapes, self.max_range, ranges)
+        self._cast_shapes_c(x, y, math.cos(heading), math.sin(heading), self._cos, self._sin, self.beam_angles.size,
+                            shapes, shapes.shape[0], self.max_range, ranges)
+        return ranges
 
     def _cast_numpy(self, x: float, y: float, heading: float) -> np.ndarray:
         """:meth:`cast` in numpy and OpenCV (the steps of the module docstring)."""
@@ -217,6 +239,50 @@ class RayCaster:
         index = np.arange(beams.size)
         resolved = hit[index, k]
         out[beams[resolved]] = entry[index, k][resolved]
+
+
+def cast_shapes_numpy(x: float, y: float, heading: float, beam_cos: np.ndarray, beam_sin: np.ndarray,
+                      shapes: np.ndarray, max_range: float, ranges: np.ndarray) -> np.ndarray:
+    """:meth:`RayCaster.cast_shapes` in numpy: analytic ray-disc and ray-box (slab) entry distances.
+
+    The same operations in the same order as ``drl_nav_cast_shapes`` in raycast.c, vectorised over
+    beams (rows) and shapes (columns).
+    """
+    c, s = math.cos(heading), math.sin(heading)
+    dx = (beam_cos * c - beam_sin * s)[:, None]
+    dy = (beam_cos * s + beam_sin * c)[:, None]
+    cx, cy, hx, hy, r = (shapes[None, :, j] for j in range(5))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # Discs: |m + t d|^2 = r^2 with m the sensor relative to the centre.
+        mx, my = x - cx, y - cy
+        b = mx * dx + my * dy
+        cc = mx * mx + my * my - r * r
+        disc = b * b - cc
+        t_disc = np.where(cc <= 0.0, 0.0, np.where((disc < 0.0) | (b >= 0.0), np.inf, -b - np.sqrt(disc)))
+        # Boxes: the slab test; a beam parallel to a slab misses unless the sensor is strictly inside it.
+        near, far = _slab(x, dx, cx - hx, cx + hx)
+        near_y, far_y = _slab(y, dy, cy - hy, cy + hy)
+        near = np.where(near_y > near, near_y, near)
+        far = np.where(far_y < far, far_y, far)
+        t_box = np.where((near > far) | (far <= 0.0), np.inf, np.where(near > 0.0, near, 0.0))
+    t = np.where(r > 0.0, t_disc, t_box)
+    t[~(t <= max_range)] = np.inf
+    nearest = t.min(axis=1)
+    np.minimum(ranges, nearest, out=ranges)
+    return ranges
+
+
+def _slab(origin: float, d: np.ndarray, low: np.ndarray, high: np.ndarray):
+    """Entry and exit ray parameters of one axis slab [low, high]; (+inf, -inf) for a parallel miss."""
+    t1 = (low - origin) / d
+    t2 = (high - origin) / d
+    near = np.where(t1 < t2, t1, t2)
+    far = np.where(t1 < t2, t2, t1)
+    parallel = d == 0.0
+    inside = (origin > low) & (origin < high)
+    near = np.where(parallel, np.where(inside, -np.inf, np.inf), near)
+    far = np.where(parallel, np.where(inside, np.inf, -np.inf), far)
+    return near, far
 
 
 def _first_nonzero_per_row(rows: np.ndarray, row_index: np.ndarray) -> np.ndarray:

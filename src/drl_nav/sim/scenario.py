@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
+from .movers import MoversConfig
+
 Region = Tuple[float, float, float, float]
 
 
@@ -49,6 +51,8 @@ class Scenario:
     max_steps: int = 500
     """Episode step limit (agent actions); reaching it truncates the episode."""
     boxes: BoxesConfig = field(default_factory=BoxesConfig)
+    movers: MoversConfig = field(default_factory=MoversConfig)
+    """Moving obstacles (:mod:`drl_nav.sim.movers`); none by default."""
 
     def __post_init__(self) -> None:
         for name in ("spawn_region", "goal_region"):

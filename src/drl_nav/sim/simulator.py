@@ -6,31 +6,34 @@ both drive this class, so both paths see identical physics.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import List, Optional, Tuple
 
 import numpy as np
 
+from ..config import UserError
 from .config import SimConfig
 from .geometry import disc_clearance, distance_to_blocked, inflate, rasterise_boxes, same_component
+from .movers import MoverPlacementError, MoverState, MovingObstacles, StaticObstacles, place_movers
 from .occupancy import OCCUPIED, OccupancyGrid
 from .raycast import RayCaster
 from .types import Box, Pose2D, Scan, Twist2D
 from .world import World
 
 
-class ResetError(RuntimeError):
+class ResetError(UserError, RuntimeError):
     """No valid start, goal and boxes could be drawn; the message names the world."""
 
 
 @dataclass(frozen=True)
 class Episode:
-    """What a reset drew: start pose, goal point (m) and the episode's boxes."""
+    """What a reset drew: start pose, goal point (m), the episode's boxes and its movers at the start."""
 
     start: Pose2D
     goal: Tuple[float, float]
     boxes: Tuple[Box, ...]
     seed: Optional[int]
+    movers: Tuple[MoverState, ...] = ()
 
 
 def wrap_angle(angle: float) -> float:
@@ -43,6 +46,8 @@ class Simulator:
 
     ``rng`` is the simulator's own seeded generator: resets (start, goal, boxes)
     and sensor noise draw from it, so one seed gives one sequence of episodes.
+    A scenario with movers gives them a generator of their own, spawned from the same
+    seed, so that they leave that sequence unchanged.
     """
 
     def __init__(self, world: World, config: SimConfig = None, rng: np.random.Generator = None) -> None:
@@ -68,6 +73,13 @@ class Simulator:
         self.in_contact = False
         self.ticks = 0
         self.episode_count = 0
+        self._check_fixed_points()
+        self.movers: Optional[MovingObstacles] = None
+        """The episode's moving obstacles; None in a world without them."""
+        self._movers_rng: Optional[np.random.Generator] = None
+        if self.world.scenario.movers.count > 0:
+            seed_seq = getattr(self.rng.bit_generator, "seed_seq", None)
+            self._movers_rng = np.random.default_rng(seed_seq.spawn(1)[0] if seed_seq is not None else None)
 
     # ------------------------------------------------------------------ episodes
     @property
@@ -79,11 +91,17 @@ class Simulator:
         """Start a new episode: draw start, goal and boxes (from ``seed``, or the running stream)."""
         if seed is not None:
             self.rng = np.random.default_rng(seed)
+            if self._movers_rng is not None:
+                # The child a generator built from this seed spawns first: as at construction.
+                self._movers_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
         episode = self._draw_episode(seed)
-        self.episode = episode
         self.blocked = rasterise_boxes(self._static_blocked, self.world.grid.resolution, self._origin_xy, episode.boxes)
         self._caster.set_grid(self.blocked)
         self._set_near_field()
+        if self._movers_rng is not None:
+            self.movers = self._place_movers(episode)
+            episode = replace(episode, movers=self.movers.states())
+        self.episode = episode
         self.pose = episode.start
         self.twist = Twist2D(0.0, 0.0)
         self.command = Twist2D(0.0, 0.0)
@@ -131,6 +149,25 @@ class Simulator:
             % (self.world.name, self.world.path, self.config.max_reset_tries)
         )
 
+    def _check_fixed_points(self) -> None:
+        """Raise :class:`ResetError` naming the key when a fixed start or goal leaves the robot no room, or
+        fixed ones with no boxes are not connected (no reset could ever succeed)."""
+        scenario = self.world.scenario
+        need = self.config.robot.radius + self.config.spawn_margin
+        for key, point in (("start", scenario.start), ("goal", scenario.goal)):
+            if point is not None and not self._is_clear(self._static_blocked, point[0], point[1], need):
+                raise ResetError(
+                    "world '%s' (%s): key 'scenario.%s': (%g, %g) is closer than %.2f m to a wall (robot radius "
+                    "%.2f m + spawn margin %.2f m)" % (self.world.name, self.world.path, key, point[0], point[1],
+                                                        need, self.config.robot.radius, self.config.spawn_margin))
+        if scenario.start is not None and scenario.goal is not None and scenario.boxes.count == 0:
+            if not self._reachable(self._static_blocked, Pose2D(*scenario.start), scenario.goal):
+                raise ResetError(
+                    "world '%s' (%s): key 'scenario.goal': (%g, %g) cannot be reached from scenario.start (%g, %g) "
+                    "by a robot of radius %.2f m" % (self.world.name, self.world.path, scenario.goal[0],
+                                                     scenario.goal[1], scenario.start[0], scenario.start[1],
+                                                     self.config.robot.radius))
+
     def _uniform(self, region) -> Tuple[float, float]:
         return (float(self.rng.uniform(region[0], region[2])), float(self.rng.uniform(region[1], region[3])))
 
@@ -161,6 +198,20 @@ class Simulator:
         grid = self.world.grid
         free = ~inflate(blocked, self.config.robot.radius / grid.resolution)
         return same_component(free, grid.world_to_cell(start.x, start.y), grid.world_to_cell(goal[0], goal[1]))
+
+    def _place_movers(self, episode: Episode) -> MovingObstacles:
+        spec = self.world.scenario.movers
+        grid = self.world.grid
+        width_m, height_m = grid.size_m
+        region = spec.region or (self._origin_xy[0], self._origin_xy[1],
+                                 self._origin_xy[0] + width_m, self._origin_xy[1] + height_m)
+        keep = self.config.robot.radius + spec.clearance
+        keep_out = np.array([[episode.start.x, episode.start.y, keep], [episode.goal[0], episode.goal[1], keep]])
+        static = StaticObstacles(self.blocked, grid.resolution, self._origin_xy, self._clearance_lb)
+        try:
+            return place_movers(spec, self._movers_rng, static, region, keep_out, self.config.dt)
+        except MoverPlacementError as exc:
+            raise ResetError("world '%s' (%s): %s" % (self.world.name, self.world.path, exc)) from exc
 
     def _set_near_field(self) -> None:
         """Per-cell lower bound of the distance to any blocked square, m (fast no-contact test)."""
@@ -203,10 +254,14 @@ class Simulator:
             # Stall: the base does not enter the obstacle; the contact flag is raised.
             self.in_contact = True
             self.twist = Twist2D(0.0, 0.0)
-            return
-        self.in_contact = False
-        self.pose = Pose2D(nx, ny, wrap_angle(new_yaw))
-        self.twist = Twist2D(v, omega)
+        else:
+            self.in_contact = False
+            self.pose = Pose2D(nx, ny, wrap_angle(new_yaw))
+            self.twist = Twist2D(v, omega)
+        if self.movers is not None:
+            # Movers move after the robot and stop short of it; one that runs into it is a contact too.
+            if self.movers.step(self.pose.x, self.pose.y, robot.radius):
+                self.in_contact = True
 
     def step_control(self, v: float, omega: float) -> bool:
         """Apply a command for one control period; True if the base touched an obstacle during it."""
@@ -218,7 +273,12 @@ class Simulator:
         return touched
 
     def footprint_collides(self, x: float, y: float) -> bool:
-        """Exact test: does the circular footprint at (x, y) overlap a blocked cell?"""
+        """Exact test: does the circular footprint at (x, y) overlap a blocked cell or a mover?"""
+        if self.movers is not None and self.movers.overlaps_disc(x, y, self.config.robot.radius):
+            return True
+        return self._footprint_hits_grid(x, y)
+
+    def _footprint_hits_grid(self, x: float, y: float) -> bool:
         grid = self.world.grid
         radius = self.config.robot.radius
         row, col = grid.world_to_cell(x, y)
@@ -231,6 +291,8 @@ class Simulator:
         """A laser scan at the current pose, REP 117 values for no return, dropouts and too-close returns."""
         laser = self.config.laser
         ranges = self._caster.cast(self.pose.x, self.pose.y, self.pose.yaw)
+        if self.movers is not None:
+            self._caster.cast_shapes(self.pose.x, self.pose.y, self.pose.yaw, self.movers.shapes, ranges)
         if laser.noise_std > 0.0:
             hit = np.isfinite(ranges)
             ranges[hit] += self.rng.normal(0.0, laser.noise_std, int(hit.sum()))
@@ -249,8 +311,12 @@ class Simulator:
             scan_time=self.config.dt,
         )
 
+    def mover_states(self) -> Tuple[MoverState, ...]:
+        """The movers now (map frame); empty in a world without them."""
+        return () if self.movers is None else self.movers.states()
+
     def occupancy_with_boxes(self) -> OccupancyGrid:
-        """The map with this episode's boxes drawn in, as ROS ``OccupancyGrid`` values."""
+        """The map with this episode's boxes drawn in (not the movers), as ROS ``OccupancyGrid`` values."""
         grid = self.world.grid
         values = grid.values.copy()
         values[self.blocked & (values == 0)] = OCCUPIED

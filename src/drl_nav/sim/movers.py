@@ -1,0 +1,560 @@
+"""Moving obstacles ("movers"): discs and axis-aligned boxes that move tick by tick.
+
+Each mover has one motion model:
+
+* ``bounce``: constant velocity; it reflects off walls, boxes, the edge of its region, the
+  keep-out discs around the robot's start and the goal, other movers and the robot;
+* ``patrol``: it drives at constant speed between waypoints, back and forth or round a loop;
+  blocked, it turns back along its route;
+* ``random_walk``: its speed and turn rate take bounded random steps every tick; blocked, it
+  reflects like ``bounce``.
+
+A mover never overlaps a wall, a box, another mover, the robot or a keep-out disc: a move that
+would is not made (the mover waits that tick and turns).  Shapes are "rounded boxes" (centre,
+half sizes ``hx``, ``hy`` and a radius ``r``): a disc has ``hx = hy = 0``, a box ``r = 0``.  Boxes
+stay axis-aligned.  Every draw comes from the movers' own seeded generator, so they leave the
+simulator's stream (starts, goals, boxes, sensor noise) untouched.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .geometry import rounded_box_hits_grid
+
+Region = Tuple[float, float, float, float]
+
+SHAPES = ("disc", "box")
+MOTIONS = ("bounce", "patrol", "random_walk")
+MIXED = "mixed"
+_BOUNCE, _PATROL, _WALK = 0, 1, 2
+_PLACEMENT_TRIES = 300
+"""Positions tried per mover (and per patrol waypoint) before placement gives up."""
+_MIN_LEG = 1.0
+"""Shortest patrol leg, m."""
+
+
+class MoverPlacementError(ValueError):
+    """The movers of a scenario cannot be placed clear of the map, the keep-out discs and each other."""
+
+
+@dataclass(frozen=True)
+class MoversConfig:
+    """Moving obstacles drawn afresh at every reset (the ``movers:`` section of a scenario)."""
+
+    count: int = 0
+    """Number of movers per episode; 0 gives a static world."""
+    shape: str = MIXED
+    """``disc``, ``box``, or ``mixed`` (each mover a disc or a box with probability 1/2)."""
+    radius_range: Tuple[float, float] = (0.15, 0.3)
+    """Range of a disc's radius, m."""
+    size_range: Tuple[float, float] = (0.3, 0.6)
+    """Range of each side length of a box, m."""
+    speed_range: Tuple[float, float] = (0.1, 0.5)
+    """Range of a mover's speed, m/s (a random walk stays inside it)."""
+    motion: str = "bounce"
+    """``bounce``, ``patrol``, ``random_walk``, or ``mixed`` (one of the three per mover, equally likely)."""
+    region: Optional[Region] = None
+    """Where movers are placed and stay, ``[xmin, ymin, xmax, ymax]`` m; ``None`` means the whole map."""
+    heading_range: Optional[Tuple[float, float]] = None
+    """Initial heading of bounce and random-walk movers, rad, drawn in this range or its reverse
+    (+pi); ``None`` means any heading."""
+    patrol_points: int = 2
+    """Waypoints of a patrol route (the first is where the mover starts)."""
+    patrol_loop: bool = False
+    """Patrol round a loop (last waypoint back to the first) instead of back and forth."""
+    turn_rate_max: float = 1.0
+    """Largest turn rate of a random walk, rad/s."""
+    turn_noise: float = 2.0
+    """Standard deviation of a random walk's turn-rate change over 1 s, rad/s (scaled by sqrt(dt) per tick)."""
+    speed_noise: float = 0.3
+    """Standard deviation of a random walk's speed change over 1 s, m/s (scaled by sqrt(dt) per tick)."""
+    clearance: float = 0.5
+    """Radius of the keep-out discs around the robot's start and the goal, beyond the footprint radius, m."""
+    spacing: float = 0.2
+    """Smallest gap between two movers when they are placed, m."""
+
+    def __post_init__(self) -> None:
+        if self.count < 0:
+            raise ValueError("movers.count must be >= 0")
+        if self.shape not in SHAPES + (MIXED,):
+            raise ValueError("movers.shape must be one of %s, got '%s'" % (", ".join(SHAPES + (MIXED,)), self.shape))
+        if self.motion not in MOTIONS + (MIXED,):
+            raise ValueError("movers.motion must be one of %s, got '%s'"
+                             % (", ".join(MOTIONS + (MIXED,)), self.motion))
+        for name in ("radius_range", "size_range", "speed_range"):
+            low, high = getattr(self, name)
+            if not 0.0 < low <= high:
+                raise ValueError("movers.%s must be [min, max] with 0 < min <= max" % name)
+        region = self.region
+        if region is not None and (len(region) != 4 or region[0] >= region[2] or region[1] >= region[3]):
+            raise ValueError("movers.region must be [xmin, ymin, xmax, ymax] with min < max")
+        if self.heading_range is not None and len(self.heading_range) != 2:
+            raise ValueError("movers.heading_range must be [min, max], rad")
+        if self.patrol_points < 2:
+            raise ValueError("movers.patrol_points must be >= 2")
+        if self.turn_rate_max < 0.0 or self.turn_noise < 0.0 or self.speed_noise < 0.0:
+            raise ValueError("movers.turn_rate_max, turn_noise and speed_noise must be >= 0")
+        if self.clearance < 0.0 or self.spacing < 0.0:
+            raise ValueError("movers.clearance and movers.spacing must be >= 0")
+
+
+@dataclass(frozen=True)
+class MoverState:
+    """One mover now, map frame: centre (m), velocity (m/s), full size (m; a disc's is its diameter)."""
+
+    id: int
+    shape: str
+    motion: str
+    x: float
+    y: float
+    vx: float
+    vy: float
+    sx: float
+    sy: float
+
+    @property
+    def heading(self) -> float:
+        """Direction of motion, rad (0 when standing)."""
+        return math.atan2(self.vy, self.vx) if (self.vx or self.vy) else 0.0
+
+
+@dataclass
+class StaticObstacles:
+    """What movers must keep out of: the episode's blocked grid and its per-cell clearance bound."""
+
+    blocked: np.ndarray
+    """``blocked[row, col]``, row 0 = lowest y; walls and the episode's boxes."""
+    resolution: float
+    """m per cell."""
+    origin_xy: Tuple[float, float]
+    """Map-frame position of the grid's lower-left corner, m."""
+    clearance_lb: np.ndarray
+    """Per cell, a lower bound of the distance from any point of it to a blocked square, m."""
+
+    def hits(self, cx: float, cy: float, hx: float, hy: float, radius: float) -> bool:
+        """Does the rounded box overlap a blocked square (see :func:`rounded_box_hits_grid`)?"""
+        return rounded_box_hits_grid(self.blocked, self.resolution, self.origin_xy, cx, cy, hx, hy, radius)
+
+    def maybe_hit(self, xy: np.ndarray, reach: np.ndarray) -> np.ndarray:
+        """Per point, False where nothing blocked lies within ``reach`` m (a fast, conservative test)."""
+        res = self.resolution
+        col = np.floor((xy[:, 0] - self.origin_xy[0]) / res).astype(np.intp)
+        row = np.floor((xy[:, 1] - self.origin_xy[1]) / res).astype(np.intp)
+        height, width = self.clearance_lb.shape
+        inside = (col >= 0) & (col < width) & (row >= 0) & (row < height)
+        bound = np.full(xy.shape[0], -np.inf)
+        bound[inside] = self.clearance_lb[row[inside], col[inside]]
+        return bound <= reach
+
+
+def _pair_hits(xy: np.ndarray, half: np.ndarray, radius: np.ndarray, other_xy: np.ndarray, other_half: np.ndarray,
+               other_radius: np.ndarray, gap: float = 0.0) -> np.ndarray:
+    """(m, k) overlaps of m rounded boxes with k others, closer than ``gap`` m (touching counts)."""
+    dx = np.maximum(np.abs(xy[:, None, 0] - other_xy[None, :, 0]) - (half[:, None, 0] + other_half[None, :, 0]), 0.0)
+    dy = np.maximum(np.abs(xy[:, None, 1] - other_xy[None, :, 1]) - (half[:, None, 1] + other_half[None, :, 1]), 0.0)
+    d2 = dx * dx + dy * dy
+    reach = radius[:, None] + other_radius[None, :] + gap
+    return (d2 < reach * reach) | (d2 == 0.0)
+
+
+class MovingObstacles:
+    """The movers of one episode and one tick of their motion.
+
+    ``shapes`` is an ``(n, 5)`` float64 array of rows ``cx, cy, hx, hy, r`` (m, map frame), the
+    layout the ray caster reads; ``velocity`` is ``(n, 2)``, m/s.
+    """
+
+    def __init__(self, config: MoversConfig, rng: np.random.Generator, static: StaticObstacles, region: Region,
+                 keep_out: np.ndarray, dt: float, shapes: np.ndarray, velocity: np.ndarray, motions: np.ndarray,
+                 routes: Sequence[Optional[np.ndarray]]) -> None:
+        self.config = config
+        self.rng = rng
+        self.static = static
+        self.region = tuple(float(v) for v in region)
+        self.dt = float(dt)
+        self.shapes = np.ascontiguousarray(shapes, dtype=np.float64)
+        self.velocity = np.asarray(velocity, dtype=np.float64).copy()
+        self.motions = np.asarray(motions, dtype=np.intp)
+        self.routes = list(routes)
+        n = self.shapes.shape[0]
+        self.count = n
+        self._half = self.shapes[:, 2:4]
+        self._radius = self.shapes[:, 4]
+        self._reach = np.hypot(self._half[:, 0], self._half[:, 1]) + self._radius
+        self._speed = np.hypot(self.velocity[:, 0], self.velocity[:, 1])
+        self._heading = np.arctan2(self.velocity[:, 1], self.velocity[:, 0])
+        self._turn_rate = np.zeros(n)
+        # Keep-out discs (x, y, radius) plus a last row for the robot, filled in every tick.
+        self._discs = np.vstack([np.asarray(keep_out, dtype=np.float64).reshape(-1, 3), np.zeros((1, 3))])
+        self._disc_half = np.zeros((self._discs.shape[0], 2))
+        if (np.diff(self.motions) < 0).any():
+            raise ValueError("movers must be ordered by motion model (bounce, patrol, random walk)")
+        # Movers come grouped by motion model, so each group is a slice (views, not copies).
+        self._patrol = slice(int((self.motions < _PATROL).sum()), int((self.motions <= _PATROL).sum()))
+        self._walkers = slice(self._patrol.stop, n)
+        self._sqrt_dt = math.sqrt(self.dt)
+        self._target_index = np.ones(n, dtype=np.intp)
+        self._direction = np.ones(n, dtype=np.intp)
+        self._targets = np.full((n, 2), np.nan)
+        for k in range(self._patrol.start, self._patrol.stop):
+            self._targets[k] = self.routes[k][1]
+        self._all = np.arange(n)
+        self._step_max = float(config.speed_range[1]) * self.dt
+        self._robot_xy: Optional[Tuple[float, float]] = None
+        # Lower bounds of the gaps (m) that let a tick skip the collision tests (see step).
+        self._static_slack = np.full(n, -np.inf)
+        self._dynamic_slack = -np.inf
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def positions(self) -> np.ndarray:
+        """``(n, 2)`` centres, m (a copy)."""
+        return self.shapes[:, :2].copy()
+
+    def overlaps_disc(self, x: float, y: float, radius: float) -> bool:
+        """Does a disc of ``radius`` m at (x, y) overlap a mover (touching counts)?"""
+        dx = np.maximum(np.abs(self.shapes[:, 0] - x) - self._half[:, 0], 0.0)
+        dy = np.maximum(np.abs(self.shapes[:, 1] - y) - self._half[:, 1], 0.0)
+        reach = self._radius + radius
+        return bool((dx * dx + dy * dy < reach * reach).any())
+
+    def states(self) -> Tuple[MoverState, ...]:
+        """Every mover's state now."""
+        out = []
+        for k in range(self.count):
+            cx, cy, hx, hy, r = (float(v) for v in self.shapes[k])
+            disc = r > 0.0
+            out.append(MoverState(
+                id=k, shape="disc" if disc else "box", motion=MOTIONS[self.motions[k]], x=cx, y=cy,
+                vx=float(self.velocity[k, 0]), vy=float(self.velocity[k, 1]),
+                sx=2.0 * r if disc else 2.0 * hx, sy=2.0 * r if disc else 2.0 * hy))
+        return tuple(out)
+
+    # ------------------------------------------------------------------ motion
+    def step(self, robot_x: float, robot_y: float, robot_radius: float) -> bool:
+        """Advance every mover one tick; True when one of them ran into the robot.
+
+        Exact collision tests run only where the gap bounds kept from earlier ticks do not rule a
+        contact out (:meth:`_static_slack_of`, :meth:`_refresh_dynamic_slack`); skipping them
+        changes nothing but the time taken.
+        """
+        previous = self._robot_xy
+        robot_step = math.inf if previous is None else math.hypot(robot_x - previous[0], robot_y - previous[1])
+        self._robot_xy = (robot_x, robot_y)
+        self._discs[-1] = (robot_x, robot_y, robot_radius)
+        self._steer()
+        current = self.shapes[:, :2]
+        steps = self.velocity * self.dt
+        lengths = np.hypot(steps[:, 0], steps[:, 1])
+        need = 2.0 * self._step_max + robot_step + 1e-9
+        check_pairs = not need < self._dynamic_slack
+        risky = lengths >= self._static_slack
+        if not check_pairs and not risky.any():
+            current += steps
+            self._static_slack -= lengths
+            self._dynamic_slack -= need
+            return False
+        proposed = current + steps
+        robot_hit = False
+        if check_pairs:
+            blocked, hits = self._conflicts(self._all, proposed, np.vstack([current, proposed]), static=False)
+            robot_hit = bool(hits.any())
+        else:
+            blocked = np.zeros(self.count, dtype=bool)
+        for k in np.flatnonzero(risky & ~blocked):
+            if self._static_conflict(k, proposed[k, 0], proposed[k, 1]):
+                blocked[k] = True
+        free = ~blocked
+        current[free] = proposed[free]
+        self._static_slack[free] -= lengths[free]
+        if blocked.any():
+            self._turn(np.flatnonzero(blocked))
+        for k in np.flatnonzero(risky | blocked):
+            self._static_slack[k] = self._static_slack_of(k)
+        if check_pairs:
+            self._refresh_dynamic_slack(robot_x, robot_y, robot_radius)
+        else:
+            self._dynamic_slack -= need
+        return robot_hit
+
+    def _static_conflict(self, k: int, x: float, y: float) -> bool:
+        """Would mover ``k`` at (x, y) leave its region or overlap a keep-out disc, a wall or a box?"""
+        hx, hy, r = float(self.shapes[k, 2]), float(self.shapes[k, 3]), float(self.shapes[k, 4])
+        xmin, ymin, xmax, ymax = self.region
+        if x - hx - r < xmin or x + hx + r > xmax or y - hy - r < ymin or y + hy + r > ymax:
+            return True
+        for cx, cy, reach in self._discs[:-1]:
+            dx = max(abs(x - cx) - hx, 0.0)
+            dy = max(abs(y - cy) - hy, 0.0)
+            d2 = dx * dx + dy * dy
+            if d2 < (r + reach) ** 2 or d2 == 0.0:
+                return True
+        static = self.static
+        res = static.resolution
+        row = int(math.floor((y - static.origin_xy[1]) / res))
+        col = int(math.floor((x - static.origin_xy[0]) / res))
+        height, width = static.clearance_lb.shape
+        if 0 <= row < height and 0 <= col < width and static.clearance_lb[row, col] > self._reach[k]:
+            return False
+        return static.hits(x, y, hx, hy, r)
+
+    def _static_slack_of(self, k: int) -> float:
+        """A lower bound of mover ``k``'s gap to the map, its region's edge and the keep-out discs, m."""
+        x, y = float(self.shapes[k, 0]), float(self.shapes[k, 1])
+        ext_x = float(self.shapes[k, 2] + self.shapes[k, 4])
+        ext_y = float(self.shapes[k, 3] + self.shapes[k, 4])
+        reach = float(self._reach[k])
+        static = self.static
+        res = static.resolution
+        row = int(math.floor((y - static.origin_xy[1]) / res))
+        col = int(math.floor((x - static.origin_xy[0]) / res))
+        height, width = static.clearance_lb.shape
+        if not (0 <= row < height and 0 <= col < width):
+            return -math.inf
+        xmin, ymin, xmax, ymax = self.region
+        slack = min(float(static.clearance_lb[row, col]) - reach,
+                    x - ext_x - xmin, xmax - x - ext_x, y - ext_y - ymin, ymax - y - ext_y)
+        for cx, cy, radius in self._discs[:-1]:
+            slack = min(slack, math.hypot(x - cx, y - cy) - radius - reach)
+        return slack
+
+    def _refresh_dynamic_slack(self, robot_x: float, robot_y: float, robot_radius: float) -> None:
+        """A lower bound of the smallest gap between two movers or a mover and the robot, m (bounding circles)."""
+        xy = self.shapes[:, :2]
+        reach = self._reach
+        dynamic = float((np.hypot(xy[:, 0] - robot_x, xy[:, 1] - robot_y) - reach).min()) - robot_radius
+        if self.count > 1:
+            pair = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+            pair -= reach[:, None] + reach[None, :]
+            np.fill_diagonal(pair, np.inf)
+            dynamic = min(dynamic, float(pair.min()))
+        self._dynamic_slack = dynamic
+
+    def _steer(self) -> None:
+        """Set this tick's velocity of patrol and random-walk movers (bounce keeps its own)."""
+        dt = self.dt
+        p = self._patrol
+        if p.stop > p.start:
+            delta = self._targets[p] - self.shapes[p, :2]
+            dist = np.hypot(delta[:, 0], delta[:, 1])
+            speed = self._speed[p]
+            arrive = dist <= speed * dt
+            if arrive.any():
+                # Land on the waypoint this tick, then aim at the next one.
+                scale = np.where(arrive, 1.0 / dt, speed / np.maximum(dist, 1e-12))
+                self.velocity[p] = delta * scale[:, None]
+                for k in np.flatnonzero(arrive) + p.start:
+                    self._advance_route(k, self._direction[k])
+            else:
+                self.velocity[p] = delta * (speed / dist)[:, None]
+        w = self._walkers
+        if w.stop > w.start:
+            cfg = self.config
+            noise = self.rng.standard_normal((2, w.stop - w.start))
+            noise *= self._sqrt_dt
+            turn = self._turn_rate[w]
+            turn += cfg.turn_noise * noise[0]
+            np.clip(turn, -cfg.turn_rate_max, cfg.turn_rate_max, out=turn)
+            heading = self._heading[w]
+            heading += turn * dt
+            speed = self._speed[w]
+            speed += cfg.speed_noise * noise[1]
+            np.clip(speed, cfg.speed_range[0], cfg.speed_range[1], out=speed)
+            velocity = self.velocity[w]
+            velocity[:, 0] = speed * np.cos(heading)
+            velocity[:, 1] = speed * np.sin(heading)
+
+    def _advance_route(self, k: int, direction: int) -> None:
+        """Aim mover ``k`` at the next waypoint of its route, going ``direction`` (+1 or -1)."""
+        route = self.routes[k]
+        points = route.shape[0]
+        index = self._target_index[k] + direction
+        if self.config.patrol_loop:
+            index %= points
+        elif not 0 <= index < points:
+            direction = -direction
+            index = self._target_index[k] + direction
+        self._target_index[k] = index
+        self._direction[k] = direction
+        self._targets[k] = route[index]
+
+    def _turn(self, movers: np.ndarray) -> None:
+        """Blocked movers turn: reflect the blocked velocity components, or turn back along the route."""
+        dt = self.dt
+        current = self.shapes[:, :2]
+        vel = self.velocity[movers]
+        only_x = current[movers].copy()
+        only_x[:, 0] += vel[:, 0] * dt
+        only_y = current[movers].copy()
+        only_y[:, 1] += vel[:, 1] * dt
+        blocked_x, _ = self._conflicts(movers, only_x, current)
+        blocked_y, _ = self._conflicts(movers, only_y, current)
+        neither = ~(blocked_x | blocked_y)  # only the diagonal move is blocked: turn straight back
+        flip_x = blocked_x | neither
+        flip_y = blocked_y | neither
+        vel[flip_x, 0] *= -1.0
+        vel[flip_y, 1] *= -1.0
+        self.velocity[movers] = vel
+        for j, k in enumerate(movers):
+            if self.motions[k] == _PATROL:
+                # Back to the waypoint it came from, and on along the route the other way.
+                self._target_index[k] -= self._direction[k]
+                if self.config.patrol_loop:
+                    self._target_index[k] %= self.routes[k].shape[0]
+                self._direction[k] = -self._direction[k]
+                self._targets[k] = self.routes[k][self._target_index[k]]
+            elif self.motions[k] == _WALK:
+                self._heading[k] = math.atan2(vel[j, 1], vel[j, 0])
+
+    def _conflicts(self, movers: np.ndarray, xy: np.ndarray, others: np.ndarray,
+                   static: bool = True) -> Tuple[np.ndarray, np.ndarray]:
+        """Per mover at ``xy``: does it overlap the robot or another mover at ``others`` (rows ``j``
+        and ``j + n`` are mover ``j``), or (``static``) leave its region or overlap a keep-out disc,
+        a wall or a box?  Also returns the overlaps with the robot alone."""
+        half = self._half[movers]
+        radius = self._radius[movers]
+        discs = self._discs if static else self._discs[-1:]
+        hits = _pair_hits(xy, half, radius, discs[:, :2], self._disc_half[: discs.shape[0]], discs[:, 2])
+        robot_hit = hits[:, -1]
+        bad = hits.any(axis=1)
+        repeat = others.shape[0] // self.count
+        pairs = _pair_hits(xy, half, radius, others, np.tile(self._half, (repeat, 1)), np.tile(self._radius, repeat))
+        rows = np.arange(movers.size)
+        for r in range(repeat):
+            pairs[rows, movers + r * self.count] = False  # not with itself
+        bad |= pairs.any(axis=1)
+        if static:
+            ext_x = half[:, 0] + radius
+            ext_y = half[:, 1] + radius
+            xmin, ymin, xmax, ymax = self.region
+            bad |= (xy[:, 0] - ext_x < xmin) | (xy[:, 0] + ext_x > xmax) | (xy[:, 1] - ext_y < ymin) | (
+                xy[:, 1] + ext_y > ymax)
+            for j in np.flatnonzero(~bad & self.static.maybe_hit(xy, self._reach[movers])):
+                if self.static.hits(xy[j, 0], xy[j, 1], half[j, 0], half[j, 1], radius[j]):
+                    bad[j] = True
+        return bad, robot_hit
+
+
+# ---------------------------------------------------------------------- placement
+def place_movers(config: MoversConfig, rng: np.random.Generator, static: StaticObstacles, region: Region,
+                 keep_out: np.ndarray, dt: float) -> MovingObstacles:
+    """Draw ``config.count`` movers in ``region``, clear of walls, boxes, the keep-out discs
+    ``(x, y, radius)`` and each other; patrol routes are drawn with straight, clear legs."""
+    n = config.count
+    keep_out = np.asarray(keep_out, dtype=np.float64).reshape(-1, 3)
+    shapes = np.zeros((n, 5))
+    velocity = np.zeros((n, 2))
+    motions = np.zeros(n, dtype=np.intp)
+    routes: List[Optional[np.ndarray]] = [None] * n
+    for k in range(n):
+        for _ in range(_PLACEMENT_TRIES):
+            shape = _draw_shape(config, rng)
+            motion = _draw_motion(config, rng)
+            speed = float(rng.uniform(*config.speed_range))
+            xy = _draw_point(rng, region, shape)
+            if xy is None or not _clear(static, keep_out, shape, xy, shapes[:k], config.spacing):
+                continue
+            if motion == _PATROL:
+                route = _draw_route(config, rng, static, region, keep_out, shape, xy)
+                if route is None:
+                    continue
+                routes[k] = route
+                heading = math.atan2(route[1, 1] - xy[1], route[1, 0] - xy[0])
+            else:
+                heading = _draw_heading(config, rng)
+            shapes[k] = (xy[0], xy[1], shape[0], shape[1], shape[2])
+            velocity[k] = (speed * math.cos(heading), speed * math.sin(heading))
+            motions[k] = motion
+            break
+        else:
+            raise MoverPlacementError(
+                "cannot place mover %d of %d clear of the map, the start, the goal and the other movers in %d tries"
+                "; lower movers.count or the sizes, or widen movers.region" % (k + 1, n, _PLACEMENT_TRIES))
+    order = np.argsort(motions, kind="stable")  # grouped by motion model (see MovingObstacles)
+    return MovingObstacles(config, rng, static, region, keep_out, dt, shapes[order], velocity[order], motions[order],
+                           [routes[k] for k in order])
+
+
+def _draw_shape(config: MoversConfig, rng: np.random.Generator) -> Tuple[float, float, float]:
+    """(hx, hy, r), m."""
+    disc = config.shape == "disc" or (config.shape == MIXED and rng.random() < 0.5)
+    if disc:
+        return (0.0, 0.0, float(rng.uniform(*config.radius_range)))
+    return (float(rng.uniform(*config.size_range)) / 2.0, float(rng.uniform(*config.size_range)) / 2.0, 0.0)
+
+
+def _draw_motion(config: MoversConfig, rng: np.random.Generator) -> int:
+    if config.motion == MIXED:
+        return int(rng.integers(len(MOTIONS)))
+    return MOTIONS.index(config.motion)
+
+
+def _draw_heading(config: MoversConfig, rng: np.random.Generator) -> float:
+    if config.heading_range is None:
+        return float(rng.uniform(-math.pi, math.pi))
+    heading = float(rng.uniform(*config.heading_range))
+    return heading + math.pi if rng.random() < 0.5 else heading
+
+
+def _draw_point(rng: np.random.Generator, region: Region, shape) -> Optional[Tuple[float, float]]:
+    ext_x, ext_y = shape[0] + shape[2], shape[1] + shape[2]
+    x0, y0, x1, y1 = region[0] + ext_x, region[1] + ext_y, region[2] - ext_x, region[3] - ext_y
+    if x0 >= x1 or y0 >= y1:
+        return None
+    return (float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)))
+
+
+def _clear(static: StaticObstacles, keep_out: np.ndarray, shape, xy, placed: np.ndarray, spacing: float) -> bool:
+    """Is the shape at ``xy`` clear of the grid, the keep-out discs and (by ``spacing``) the placed movers?"""
+    point = np.array([xy], dtype=np.float64)
+    half = np.array([[shape[0], shape[1]]])
+    radius = np.array([shape[2]])
+    if keep_out.size and _pair_hits(point, half, radius, keep_out[:, :2], np.zeros((keep_out.shape[0], 2)),
+                                    keep_out[:, 2]).any():
+        return False
+    if placed.size and _pair_hits(point, half, radius, placed[:, :2], placed[:, 2:4], placed[:, 4], spacing).any():
+        return False
+    return not static.hits(xy[0], xy[1], shape[0], shape[1], shape[2])
+
+
+def _draw_route(config: MoversConfig, rng: np.random.Generator, static: StaticObstacles, region: Region,
+                keep_out: np.ndarray, shape, start) -> Optional[np.ndarray]:
+    """Waypoints from ``start`` whose legs (and, for a loop, the closing leg) are straight and clear."""
+    points = [start]
+    for _ in range(config.patrol_points - 1):
+        for _attempt in range(_PLACEMENT_TRIES):
+            xy = _draw_point(rng, region, shape)
+            if xy is None:
+                return None
+            if math.hypot(xy[0] - points[-1][0], xy[1] - points[-1][1]) < _MIN_LEG:
+                continue
+            if _leg_clear(static, keep_out, shape, points[-1], xy):
+                points.append(xy)
+                break
+        else:
+            return None
+    if config.patrol_loop and not _leg_clear(static, keep_out, shape, points[-1], points[0]):
+        return None
+    return np.array(points, dtype=np.float64)
+
+
+def _leg_clear(static: StaticObstacles, keep_out: np.ndarray, shape, a, b) -> bool:
+    """Is the shape clear at every point of the straight leg from ``a`` to ``b`` (sampled at a quarter cell)?"""
+    length = math.hypot(b[0] - a[0], b[1] - a[1])
+    samples = max(2, int(math.ceil(length / (0.25 * static.resolution))) + 1)
+    t = np.linspace(0.0, 1.0, samples)
+    xy = np.column_stack([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
+    half = np.tile([[shape[0], shape[1]]], (samples, 1))
+    radius = np.full(samples, shape[2])
+    if keep_out.size and _pair_hits(xy, half, radius, keep_out[:, :2], np.zeros((keep_out.shape[0], 2)),
+                                    keep_out[:, 2]).any():
+        return False
+    reach = math.hypot(shape[0], shape[1]) + shape[2]
+    for j in np.flatnonzero(static.maybe_hit(xy, np.full(samples, reach))):
+        if static.hits(xy[j, 0], xy[j, 1], shape[0], shape[1], shape[2]):
+            return False
+    return True
