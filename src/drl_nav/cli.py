@@ -93,7 +93,9 @@ def shipped_models() -> List[str]:
     """The trained policies shipped in ``models/<agent>/`` (those present), in the paper's order."""
     import os
 
-    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "models")
+    from .package_files import shipped_dir
+
+    root = shipped_dir("models")
     names = ("td3", "gru_td3", "gru_attention_td3")
     return [os.path.normpath(os.path.join(root, n)) for n in names
             if os.path.isfile(os.path.join(root, n, "checkpoints", "best.pt"))]

@@ -26,6 +26,7 @@ from typing import Any, Dict, Tuple
 import numpy as np
 
 from ..env.tracker import OUTCOME_RUNNING
+from ..package_files import candidate_dirs
 
 NAV_STATE_TYPE = "drl_nav/msg/NavState"
 TF_MESSAGE_TYPE = "tf2_msgs/msg/TFMessage"
@@ -60,11 +61,8 @@ class BagConfig:
 
 
 def nav_state_definition_path() -> str:
-    """``msg/NavState.msg`` of the source tree or of the catkin install space (``$DRL_NAV_MSG_DIR`` overrides)."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    candidates = [os.environ.get("DRL_NAV_MSG_DIR", ""),
-                  os.path.join(here, "..", "..", "..", "msg"),
-                  os.path.join(here, "..", "..", "..", "..", "..", "share", "drl_nav", "msg")]
+    """``msg/NavState.msg`` of the pip install, source tree or catkin install space (``$DRL_NAV_MSG_DIR`` overrides)."""
+    candidates = [os.environ.get("DRL_NAV_MSG_DIR", "")] + candidate_dirs("msg")
     for folder in candidates:
         path = os.path.join(folder, "NavState.msg")
         if folder and os.path.isfile(path):

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Any, Dict, List
 
 from ..config import ConfigError, build_config, suggest_key
+from ..package_files import shipped_dir
 from .occupancy import MAP_KEYS, OccupancyGrid, WorldFileError, load_map, read_yaml
 from .scenario import Scenario
 
@@ -17,14 +18,7 @@ def worlds_dir() -> str:
     env = os.environ.get("DRL_NAV_WORLDS")
     if env:
         return env
-    here = os.path.dirname(os.path.abspath(__file__))
-    for candidate in (
-        os.path.join(here, "..", "..", "..", "worlds"),  # source tree / catkin devel space
-        os.path.join(here, "..", "..", "..", "..", "..", "share", "drl_nav", "worlds"),  # catkin install space
-    ):
-        if os.path.isdir(candidate):
-            return os.path.normpath(candidate)
-    return os.path.normpath(os.path.join(here, "..", "..", "..", "worlds"))
+    return shipped_dir("worlds")  # pip install, source tree / catkin devel space, or catkin install space
 
 
 def available_worlds() -> List[str]:
