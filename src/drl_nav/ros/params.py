@@ -1,7 +1,6 @@
 """Reading a node's ``~params`` into a typed config, with the same unknown-key errors as YAML."""
 from __future__ import annotations
 
-import dataclasses
 from typing import Any, Dict, Type, TypeVar
 
 import rospy
@@ -26,7 +25,3 @@ def read_config(cls: Type[T], ignore=()) -> T:
     """Build ``cls`` from the node's ``~params``; unknown ones are an error naming the nearest valid key."""
     values = {k: v for k, v in private_params().items() if k not in ignore}
     return build_config(cls, values, source="%s ~params" % rospy.get_name())
-
-
-def field_names(cls: type) -> list:
-    return [f.name for f in dataclasses.fields(cls)]

@@ -1,4 +1,4 @@
-"""``python -m drl_nav demo`` (foundation stage): a headless world over real ROS, summarised.
+"""Stage 1 of ``python -m drl_nav demo``: a headless world over real ROS, summarised.
 
 Starts a private roscore, roslaunches ``world.launch`` headless, drives the robot
 for a few seconds, prints what was published on each topic, and saves a PNG of
