@@ -24,6 +24,15 @@ def cmd_worlds_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_worlds_generate(args: argparse.Namespace) -> int:
+    from .sim.families.cli import generate_from_cli
+
+    for path in generate_from_cli(args.family, args.seed, args.out, size=args.size, count=args.count,
+                                  config_path=args.config):
+        print("wrote %s" % path)
+    return 0
+
+
 def cmd_worlds_list(args: argparse.Namespace) -> int:
     from .sim import World, available_worlds
 
@@ -146,6 +155,15 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--out", required=True, help="PNG file to write")
     render.add_argument("--seed", type=int, default=0, help="reset seed (start, goal, boxes)")
     render.set_defaults(func=cmd_worlds_render)
+    gen = worlds.add_parser("generate", help="draw a world of a family (office, corridors, maze, pillars, open)")
+    gen.add_argument("--family", required=True, help="office, corridors, maze, pillars or open")
+    gen.add_argument("--seed", type=int, default=0, help="world seed (the same seed draws the same world)")
+    gen.add_argument("--size", type=float, nargs=2, metavar=("W", "H"), default=None,
+                     help="map width and height, m (default: drawn from the family's size_range, 8-20 m)")
+    gen.add_argument("--count", type=int, default=1, help="worlds to write, seeds SEED..SEED+COUNT-1")
+    gen.add_argument("--config", default=None, help="recipe YAML whose worlds.families.FAMILY sets the ranges")
+    gen.add_argument("--out", required=True, help="folder for FAMILY_SEED.yaml + .pgm")
+    gen.set_defaults(func=cmd_worlds_generate)
     listing = worlds.add_parser("list", help="list the shipped worlds")
     listing.set_defaults(func=cmd_worlds_list)
 

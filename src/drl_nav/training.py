@@ -11,7 +11,7 @@ from .config import build_config, config_to_dict
 from .env import NavEnv
 from .sim.occupancy import read_yaml
 
-CONFIG_SECTIONS = ("agent", "trainer", "env")
+CONFIG_SECTIONS = ("agent", "trainer", "env", "worlds")
 
 
 def git_commit(path: Optional[str] = None) -> str:
@@ -83,17 +83,26 @@ def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional
     agent_config = build_config(AgentConfig, agent_values, source="agent")
     trainer_config = build_config(TrainerConfig, trainer_values, source="trainer")
     env_overrides = dict(recipe.get("env") or {})
+    # A recipe's `worlds:` section (or --world mix) trains over a distribution of worlds (drl_nav.env.world_mix).
+    worlds = recipe.get("worlds")
+    mix = world == "mix" or worlds is not None
 
     def make_env() -> NavEnv:
+        if mix:
+            from .env.world_mix import WorldMixEnv
+
+            return WorldMixEnv.from_recipe(worlds, seed=seed, **env_overrides)
         return NavEnv.from_world(world, seed=seed, **env_overrides)
 
     probe = make_env()
     extra = {
-        "world": world,
+        "world": "mix" if mix else world,
         "env": config_to_dict(probe.config),
         "sim": config_to_dict(probe.sim_config),
         "env_overrides": env_overrides,
         "commit": git_commit(),
     }
+    if mix:
+        extra["worlds"] = probe.mix.to_dict()
     prepare_run_dir(out, resume, overwrite)
     return train(agent_config, trainer_config, make_env, out, resume=resume, extra_config=extra)

@@ -1,0 +1,29 @@
+# The generalist recipe: the same agents, trained over a distribution of worlds instead of the one train world.
+# Used unchanged for all three agents, e.g.
+#   python -m drl_nav train --agent gru_attention_td3 --config config/generalist.yaml --seed 0 --out runs/generalist/gru_attention_td3
+# Sections: agent (drl_nav.agents.AgentConfig), trainer (TrainerConfig), worlds (drl_nav.env.world_mix.WorldMixConfig).
+# Keys left out keep the paper recipe's defaults.  docs/generalist.md says why each value is what it is.
+
+agent:
+  history_length: 16        # 1.6 s of memory (the paper's 8 steps is 0.8 s: too short to leave a room or a dead end)
+  buffer_size: 300000       # transitions; the worlds change every episode, so an older transition is still useful
+  expl_noise_decay_steps: 200000
+
+trainer:
+  epochs: 100
+  steps_per_epoch: 10000    # 1 M env steps in all; longer epochs amortise the evaluation over more training
+  eval_episodes: 20         # R_epoch and the success_<family> columns, on the mix (fixed seeds)
+  select_episodes: 30       # choose best.pt on the mix (fixed seeds of their own)
+  torch_threads: 1
+
+# A new world every episode: its family by weight, its seed from the training range (never a validation seed).
+worlds:
+  episodes_per_world: 1
+  families:
+    office: {weight: 1.0}       # doors 0.8-1.5 m, corridors 1.2-2.2 m
+    corridors: {weight: 1.0}    # widths 1.0-2.5 m, dead ends and pockets
+    maze: {weight: 1.0}         # passages 1.2-2.5 m, perfect or braided
+    pillars: {weight: 1.0}      # plain fields and BARN-like channel fields
+    open: {weight: 1.0}         # like the train world, 8-20 m
+  paths: [train]                # the paper's train world stays in the mix
+  paths_weight: 0.5

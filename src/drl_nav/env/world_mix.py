@@ -1,0 +1,218 @@
+"""WorldMixEnv: a NavEnv whose episodes are played in worlds drawn from a distribution (a recipe's ``worlds:``).
+
+The distribution lists world families (:mod:`drl_nav.sim.families`) with weights and parameter ranges, and
+optionally map_server world files or folders of them.  Every ``episodes_per_world`` episodes (default: every
+episode) a new world is drawn: its family by weight, its seed from :data:`TRAINING_SEEDS` (never a validation
+seed).  A world whose resets find no reachable start and goal is drawn again, so the agent only ever meets
+solvable episodes.  The agent's input is still the paper's 24-value state; no map reaches it.
+
+Seeding: the mix owns one ``numpy.random.Generator``.  ``reset(seed)`` reseeds it, so the seed alone fixes the
+world and the episode; ``reset()`` continues its stream.  Every step's info carries ``world_family`` and
+``world`` (the world's name).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Mapping, Optional, Tuple
+
+import numpy as np
+
+from ..config import ConfigError, config_to_dict, suggest_key
+from ..sim import ResetError, SimConfig, World
+from ..sim.families import TRAINING_SEEDS, FamilyConfig, family_config, family_names, generate_world
+from .action import ACTION_SIZE
+from .config import EnvConfig
+from .nav_env import NavEnv
+from .overrides import apply_overrides
+from .state import state_size
+
+MIX_KEYS = ("families", "paths", "paths_weight", "episodes_per_world")
+"""Keys of a recipe's ``worlds:`` section."""
+MAX_WORLD_DRAWS = 50
+"""Worlds drawn for one reset before giving up (each rejected one had no solvable episode)."""
+
+
+@dataclass(frozen=True)
+class FamilyShare:
+    """One family of the distribution: its name, its weight and its parameter ranges."""
+
+    name: str
+    weight: float = 1.0
+    """Relative share of the worlds drawn from this family."""
+    config: Optional[FamilyConfig] = None
+    """The family's parameters (``None``: its defaults)."""
+
+
+def _default_families() -> Tuple[FamilyShare, ...]:
+    return tuple(FamilyShare(name, 1.0, family_config(name)) for name in family_names())
+
+
+@dataclass(frozen=True)
+class WorldMixConfig:
+    """A distribution of worlds (the ``worlds:`` section of a recipe)."""
+
+    families: Tuple[FamilyShare, ...] = field(default_factory=_default_families)
+    """The families drawn from, with weights (default: all five, weight 1 each, default ranges)."""
+    paths: Tuple[str, ...] = ()
+    """World YAMLs, shipped world names or folders (every ``*.yaml`` inside) drawn besides the families."""
+    paths_weight: float = 0.0
+    """Weight of all the ``paths`` worlds together, against the families' weights."""
+    episodes_per_world: int = 1
+    """Episodes played in a world before the next is drawn (1: a new world every episode)."""
+
+    def __post_init__(self) -> None:
+        if self.episodes_per_world < 1:
+            raise ConfigError("worlds.episodes_per_world must be >= 1")
+        if any(f.weight < 0.0 for f in self.families) or self.paths_weight < 0.0:
+            raise ConfigError("worlds: weights must be >= 0")
+        if sum(f.weight for f in self.families) + (self.paths_weight if self.paths else 0.0) <= 0.0:
+            raise ConfigError("worlds: at least one family or the paths need a positive weight")
+
+    @classmethod
+    def from_yaml(cls, section: Optional[Mapping[str, Any]], source: str = "worlds") -> WorldMixConfig:
+        """Build from a ``worlds:`` mapping; ``families`` maps a family name to ``{weight, <its ranges>}``."""
+        section = dict(section or {})
+        for key in section:
+            if key not in MIX_KEYS:
+                raise ConfigError("%s: unknown key '%s'%s; valid keys: %s"
+                                  % (source, key, suggest_key(key, list(MIX_KEYS)), ", ".join(MIX_KEYS)))
+        kwargs: Dict[str, Any] = {}
+        if section.get("families") is not None:
+            shares = []
+            for name, values in dict(section["families"]).items():
+                values = dict(values or {})
+                weight = float(values.pop("weight", 1.0))
+                shares.append(FamilyShare(name, weight, family_config(name, values, "%s.families.%s" % (source, name))))
+            kwargs["families"] = tuple(shares)
+        paths = section.get("paths") or ()
+        kwargs["paths"] = (paths,) if isinstance(paths, str) else tuple(str(p) for p in paths)
+        if "paths_weight" in section:
+            kwargs["paths_weight"] = float(section["paths_weight"])
+        if "episodes_per_world" in section:
+            kwargs["episodes_per_world"] = int(section["episodes_per_world"])
+        return cls(**kwargs)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The YAML view (a run's ``config.yaml``), from which :meth:`from_yaml` rebuilds the same config."""
+        return {"families": {f.name: dict(weight=f.weight, **config_to_dict(f.config or family_config(f.name)))
+                             for f in self.families},
+                "paths": list(self.paths), "paths_weight": self.paths_weight,
+                "episodes_per_world": self.episodes_per_world}
+
+
+def world_files(paths: Tuple[str, ...]) -> List[Tuple[str, World]]:
+    """(group, world) of every listed world: a folder's YAMLs are grouped under the folder's name."""
+    out: List[Tuple[str, World]] = []
+    for path in paths:
+        if os.path.isdir(path):
+            names = sorted(n for n in os.listdir(path) if n.endswith((".yaml", ".yml")))
+            if not names:
+                raise ConfigError("worlds.paths: folder '%s' holds no world YAML" % path)
+            group = os.path.basename(os.path.normpath(path))
+            out += [(group, World.load(os.path.join(path, n))) for n in names]
+        else:
+            world = World.load(path)
+            out.append((world.name, world))
+    return out
+
+
+class WorldMixEnv:
+    """NavEnv's interface (reset, step, simulator, world, episode) over a distribution of worlds."""
+
+    action_size = ACTION_SIZE
+
+    def __init__(self, mix: WorldMixConfig = None, config: EnvConfig = None, sim_config: SimConfig = None,
+                 seed: Optional[int] = 0) -> None:
+        self.mix = mix or WorldMixConfig()
+        self.config = config or EnvConfig()
+        self.sim_config = sim_config or SimConfig()
+        self.observation_size = state_size(self.config)
+        self.rng = np.random.default_rng(seed)
+        self._files = world_files(self.mix.paths)
+        self._file_envs: Dict[str, NavEnv] = {}
+        weights = [f.weight for f in self.mix.families]
+        if self._files:
+            weights += [self.mix.paths_weight / len(self._files)] * len(self._files)
+        self._probabilities = np.asarray(weights, dtype=np.float64) / float(np.sum(weights))
+        self._env: NavEnv = None  # type: ignore[assignment]
+        self._left = 0
+        self.world_family: Optional[str] = None
+        """Family (or folder / file name) of the current world."""
+        self.worlds_drawn = 0
+        """Worlds drawn so far (rejected ones included)."""
+        # A first world at once, so that the simulator can be inspected before the first reset.
+        self._draw_world()
+
+    @classmethod
+    def from_recipe(cls, section: Optional[Mapping[str, Any]], seed: Optional[int] = 0, config: EnvConfig = None,
+                    sim_config: SimConfig = None, **overrides: Any) -> WorldMixEnv:
+        """A mix from a recipe's ``worlds:`` mapping, with NavEnv's keyword ``overrides`` (``max_steps=``...)."""
+        env_config, sim = apply_overrides(config or EnvConfig(), sim_config or SimConfig(), overrides)
+        return cls(WorldMixConfig.from_yaml(section), env_config, sim, seed=seed)
+
+    # ------------------------------------------------------------------------------------------------ episodes
+    def reset(self, seed: Optional[int] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
+        """Start an episode, in a newly drawn world when the last one has had its episodes."""
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
+            self._left = 0
+        for _ in range(MAX_WORLD_DRAWS):
+            if self._left <= 0:
+                self._draw_world()
+                self._left = self.mix.episodes_per_world
+            episode_seed = int(self.rng.integers(0, 2 ** 31))
+            try:
+                obs, info = self._env.reset(seed=episode_seed)
+            except ResetError:  # no solvable episode in this world: never hand it to the agent
+                self._left = 0
+                continue
+            self._left -= 1
+            info.update(world_family=self.world_family, world=self._env.world.name, episode_seed=episode_seed)
+            return obs, info
+        raise ResetError("world mix: %d worlds in a row had no solvable episode; check the families' ranges"
+                         % MAX_WORLD_DRAWS)
+
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self._env.step(action)
+        info.update(world_family=self.world_family, world=self._env.world.name)
+        return obs, reward, terminated, truncated, info
+
+    def _draw_world(self) -> None:
+        index = int(self.rng.choice(len(self._probabilities), p=self._probabilities))
+        self.worlds_drawn += 1
+        families = self.mix.families
+        if index < len(families):
+            share = families[index]
+            seed = int(self.rng.integers(TRAINING_SEEDS.start, TRAINING_SEEDS.stop))
+            generated = generate_world(share.name, seed, config=share.config, robot=self.sim_config.robot)
+            self._env = NavEnv(generated.world, self.config, self.sim_config, seed=seed)
+            self.world_family = share.name
+            return
+        group, world = self._files[index - len(families)]
+        if world.path not in self._file_envs:
+            self._file_envs[world.path] = NavEnv(world, self.config, self.sim_config, seed=0)
+        self._env = self._file_envs[world.path]
+        self.world_family = group
+
+    # ------------------------------------------------------------------------------------------ NavEnv's view
+    @property
+    def env(self) -> NavEnv:
+        """The NavEnv of the current world."""
+        return self._env
+
+    @property
+    def simulator(self):
+        return self.env.simulator
+
+    @property
+    def world(self) -> World:
+        return self.env.world
+
+    @property
+    def episode(self):
+        return self.env.episode
+
+    @property
+    def max_steps(self) -> int:
+        return self.env.max_steps

@@ -1,0 +1,197 @@
+"""The generalization suite: a fixed, seeded set of generated worlds per family, plus the paper's test worlds.
+
+Every family gets ``worlds_per_family`` worlds drawn from :data:`drl_nav.sim.families.VALIDATION_SEEDS` (a range
+training never draws from), ``episodes_per_world`` episodes each (noise-free, reset seeds ``episode_seed + i``),
+so that every agent meets exactly the same episodes.  The paper's test1 / test2 / test3 run under their own
+protocol (:mod:`drl_nav.eval.protocol`).  Episodes are played by the parallel runner (:mod:`drl_nav.eval.parallel`).
+
+Writes into ``out``: ``worlds/`` (the generated worlds, map_server YAML + PGM), ``generalization.json``
+({agent: {family or world: metrics}}, ``overall`` over the families), ``generalization.md`` (the table),
+``episodes.csv`` and ``success_per_family.png``.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import dataclass
+from typing import Dict, List, Optional, Sequence, Tuple
+
+from ..sim.families import VALIDATION_SEEDS, family_names, generate_world
+from ..sim.world import World
+from .colours import agent_colour
+from .metrics import summarise, world_metrics
+from .parallel import EpisodePlayer, play_plans, resolve_jobs
+from .policies import EvaluatedAgent, load_agents
+from .protocol import DEFAULT_EVAL_SEED, EpisodeSpec, episode_plan
+from .records import EpisodeRecord
+from .report import markdown_table, write_episodes_csv, write_json
+
+OVERALL = "overall"
+"""Key of the figures over every family's episodes together."""
+FAMILY_SEED_STRIDE = 10_000
+"""World seeds of family k start at VALIDATION_SEEDS.start + k * FAMILY_SEED_STRIDE."""
+
+
+@dataclass(frozen=True)
+class GeneralizationConfig:
+    """Which worlds and episodes the suite plays."""
+
+    families: Tuple[str, ...] = tuple(family_names())
+    """World families in the suite."""
+    worlds_per_family: int = 25
+    """Generated worlds per family."""
+    episodes_per_world: int = 4
+    """Episodes per generated world (25 x 4 = 100 per family)."""
+    episode_seed: int = 40_000
+    """Reset seed of episode 0 in every generated world (episode i: + i)."""
+    paper_worlds: Tuple[str, ...] = ("test1", "test2", "test3")
+    """Shipped worlds played under the paper's protocol as well (empty: none)."""
+    paper_seed: int = DEFAULT_EVAL_SEED
+    """Reset seed of episode 0 in the paper's worlds."""
+
+    def __post_init__(self) -> None:
+        if self.worlds_per_family < 1 or self.episodes_per_world < 1:
+            raise ValueError("worlds_per_family and episodes_per_world must be >= 1")
+        if self.worlds_per_family > FAMILY_SEED_STRIDE:
+            raise ValueError("worlds_per_family must be <= %d" % FAMILY_SEED_STRIDE)
+        unknown = [f for f in self.families if f not in family_names()]
+        if unknown:
+            raise ValueError("unknown families %s; families: %s" % (unknown, ", ".join(family_names())))
+
+
+def validation_world_seeds(family: str, count: int) -> List[int]:
+    """The suite's world seeds of ``family``: a block of :data:`VALIDATION_SEEDS` per family."""
+    start = VALIDATION_SEEDS.start + list(family_names()).index(family) * FAMILY_SEED_STRIDE
+    seeds = list(range(start, start + count))
+    assert all(s in VALIDATION_SEEDS for s in seeds)
+    return seeds
+
+
+def write_suite_worlds(config: GeneralizationConfig, folder: str) -> Dict[str, List[World]]:
+    """Generate and write the suite's worlds into ``folder``; {family: [World loaded back from its YAML]}."""
+    worlds: Dict[str, List[World]] = {}
+    for family in config.families:
+        worlds[family] = [World.load(generate_world(family, seed).write(folder))
+                          for seed in validation_world_seeds(family, config.worlds_per_family)]
+    return worlds
+
+
+def run_generalization(models: Sequence[str], out: str, config: GeneralizationConfig = None,
+                       jobs: Optional[int] = 0, max_steps: Optional[int] = None, torch_threads: Optional[int] = 1,
+                       progress: bool = True) -> Dict[str, Dict[str, dict]]:
+    """Play the suite with every model (model directories, checkpoints or 'dwa'); returns and writes the metrics.
+
+    ``jobs`` worker processes (0 or None: one per core); ``max_steps`` overrides every world's step limit (for
+    quick runs)."""
+    config = config or GeneralizationConfig()
+    if not models:
+        raise ValueError("nothing to evaluate: give at least one model (or 'dwa')")
+    os.makedirs(out, exist_ok=True)
+    agents = load_agents(list(models))
+    suite = write_suite_worlds(config, os.path.join(out, "worlds"))
+    family_of = {w.path: family for family, ws in suite.items() for w in ws}
+    paper = {name: World.load(name) for name in config.paper_worlds}
+    loaded = {w.name: w for ws in suite.values() for w in ws}
+    loaded.update(paper)
+    plans: List[Tuple[int, str, Sequence[EpisodeSpec]]] = []
+    for index in range(len(agents)):
+        for ws in suite.values():
+            plans += [(index, w.path, episode_plan(w, config.episodes_per_world, config.episode_seed)) for w in ws]
+        plans += [(index, w.path, episode_plan(w, None, config.paper_seed)) for w in paper.values()]
+    player = EpisodePlayer(agents, max_steps, loaded)
+    played = play_plans(plans, player, list(models), resolve_jobs(jobs), None, torch_threads)
+    records: List[EpisodeRecord] = [r for done in played for r in done]
+    metrics = suite_metrics(agents, records, family_of_world={w.name: family_of[w.path] for ws in suite.values()
+                                                              for w in ws})
+    write_json(os.path.join(out, "generalization.json"), {"config": _describe(config, models), "metrics": metrics})
+    write_episodes_csv(os.path.join(out, "episodes.csv"), records)
+    table = format_table(agents, metrics, list(config.families) + [OVERALL] + list(config.paper_worlds))
+    with open(os.path.join(out, "generalization.md"), "w") as handle:
+        handle.write(table)
+    plot_success(agents, metrics, list(config.families) + [OVERALL] + list(config.paper_worlds),
+                 os.path.join(out, "success_per_family.png"))
+    if progress:
+        print(table, file=sys.stderr)
+    return metrics
+
+
+def suite_metrics(agents: Sequence[EvaluatedAgent], records: Sequence[EpisodeRecord],
+                  family_of_world: Dict[str, str]) -> Dict[str, Dict[str, dict]]:
+    """{agent: {family: summary, 'overall': summary over the families, paper world: world_metrics}}."""
+    out: Dict[str, Dict[str, dict]] = {}
+    for agent in agents:
+        mine = [r for r in records if r.agent == agent.name]
+        by_family: Dict[str, List[EpisodeRecord]] = {}
+        others: Dict[str, List[EpisodeRecord]] = {}
+        for r in mine:
+            if r.world in family_of_world:
+                by_family.setdefault(family_of_world[r.world], []).append(r)
+            else:
+                others.setdefault(r.world, []).append(r)
+        block = {family: summarise(rs) for family, rs in by_family.items()}
+        generated = [r for rs in by_family.values() for r in rs]
+        if generated:
+            block[OVERALL] = summarise(generated)
+        block.update({world: world_metrics(rs) for world, rs in others.items()})
+        out[agent.name] = block
+    return out
+
+
+def format_table(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, dict]], columns: List[str]) -> str:
+    """Markdown: one row per agent and family / world: success, collision, timeout, SPL, episodes."""
+    rows = []
+    for agent in agents:
+        for key in columns:
+            m = metrics[agent.name].get(key)
+            if m is None:
+                continue
+            rows.append([agent.label, key, _percent(m["success_rate"]), _percent(m["collision_rate"]),
+                         _percent(m["timeout_rate"]), "%.2f" % m["spl"], str(m["n_episodes"])])
+    header = ["agent", "family / world", "success", "collision", "timeout", "SPL", "episodes"]
+    return markdown_table(header, rows) + "\n"
+
+
+def _percent(rate: float) -> str:
+    return "%.0f %%" % (100 * rate)
+
+
+def plot_success(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, dict]], columns: List[str],
+                 path: str) -> str:
+    """Grouped bars: success rate per family (and overall, and each paper world), one bar per agent."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    columns = [c for c in columns if any(c in metrics[a.name] for a in agents)]
+    x = np.arange(len(columns))
+    width = 0.8 / max(1, len(agents))
+    fig, ax = plt.subplots(figsize=(max(8.0, 1.1 * len(columns) * max(1, len(agents)) * 0.6), 4.5))
+    for i, agent in enumerate(agents):
+        values = [100 * metrics[agent.name][c]["success_rate"] if c in metrics[agent.name] else 0.0 for c in columns]
+        bars = ax.bar(x + (i - (len(agents) - 1) / 2) * width, values, width, label=agent.label,
+                      color=agent.colour or agent_colour(agent.kind, i))
+        for bar, value in zip(bars, values):
+            ax.text(bar.get_x() + bar.get_width() / 2, value + 1, "%.0f" % value, ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(x)
+    ax.set_xticklabels(columns)
+    ax.set_ylim(0, 110)
+    ax.set_ylabel("success rate (%)")
+    ax.set_title("Generalization suite: success per world family and in the paper's test worlds")
+    ax.axvline(len([c for c in columns if c != OVERALL and c in family_names()]) + 0.5 - 1, color="#999999",
+               linewidth=0.8, linestyle=":")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _describe(config: GeneralizationConfig, models: Sequence[str]) -> dict:
+    return {"models": list(models), "families": list(config.families), "worlds_per_family": config.worlds_per_family,
+            "episodes_per_world": config.episodes_per_world, "episode_seed": config.episode_seed,
+            "paper_worlds": list(config.paper_worlds), "paper_seed": config.paper_seed,
+            "world_seeds": {f: [validation_world_seeds(f, config.worlds_per_family)[0],
+                                validation_world_seeds(f, config.worlds_per_family)[-1]] for f in config.families}}
