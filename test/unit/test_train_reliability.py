@@ -16,11 +16,11 @@ import torch
 from drl_nav.agents import AgentConfig, TrainerConfig, train
 from drl_nav.agents.checkpoint import load_checkpoint
 from drl_nav.agents.runlog import WALL_TIME_COLUMNS, read_log_csv
-from drl_nav.agents.toy_env import PointGoalEnv
 from drl_nav.agents.trainer import TrainingWarning
 from drl_nav.config import ConfigError
 from drl_nav.training import RunExistsError, git_commit, prepare_run_dir, train_from_cli
 from ros_fixtures import REPO_ROOT
+from toy_env import PointGoalEnv
 
 SMALL = dict(hidden_sizes=(16, 16), batch_size=8, buffer_size=2000)
 RECIPE = ("agent:\n  start_steps: 100\n  buffer_size: 5000\n  hidden_sizes: [32, 32]\n  batch_size: 16\n"

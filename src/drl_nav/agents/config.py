@@ -40,7 +40,7 @@ class AgentConfig:
     paper's state squeezes what decides collisions and arrival into a sliver of [0, 1] (obstacles at 0.25 m
     and 0.5 m differ by 0.025, a goal 10 degrees off by 0.03); False: the networks read the state as it is."""
     actor_lr: float = 1e-3
-    """Adam learning rate of the actor (TD3 paper: 1e-3; 3e-4 was tried and learned about half as fast)."""
+    """Adam learning rate of the actor (TD3 paper: 1e-3)."""
     critic_lr: float = 1e-3
     """Adam learning rate of the twin critic (TD3 paper: 1e-3)."""
     gamma: float = 0.99
@@ -62,18 +62,12 @@ class AgentConfig:
     expl_noise_start: float = 0.2
     """Std of the Gaussian exploration noise added to the policy's actions at the first policy step."""
     expl_noise_end: float = 0.05
-    """Std of the exploration noise after the linear decay.  0.1 was tried against TD3's timeouts: 77 and 82 %
-    (best.pt, seeds 0 and 1, 40 epochs) on 100 held-out training-world episodes, against 79 and 76 % at 0.05."""
+    """Std of the Gaussian exploration noise after the linear decay, in normalised action units."""
     expl_noise_decay_steps: int = 100_000
     """Env steps over which the exploration std falls linearly from expl_noise_start to expl_noise_end."""
     actor_preactivation_penalty: float = 0.0
     """lambda of the actor-loss term lambda * mean(u^2), u the actor's output before the tanh; 0 = off (sfujim/TD3).
-    Without it the actors live in the tanh's flat tails: the shipped TD3 has |u_v| > 3 on 68 % of its steps in
-    100 held-out training-world episodes, the shipped GRU-Attention TD3 on 87 % (|u| up to 60), and all 8 of
-    TD3's timeouts there stand still with u_v between -2.3 and -5.8.  lambda = 0.01 keeps |u| mostly under 3 but
-    did not raise success (best.pt / last.pt, 40 epochs, 100 held-out episodes): TD3 seed 0 76 / 75 % and seed 1
-    85 / 82 % (79 and 76 % without), GRU-TD3 seed 0 89 / 88 % (92), GRU-Attention TD3 seed 0 82 / 88 % (90).
-    TD3 still stands still (20 and 13 timeouts) where its critic rates a turn higher, so it stays off."""
+    It keeps the actor out of the tanh's flat tails (what it did to success: docs/recipe.md)."""
     train_every: int = 1
     """Run the updates every train_every env steps."""
     updates_per_train: int = 1
@@ -111,28 +105,26 @@ class TrainerConfig:
     """Evaluation episode i of every epoch resets the eval env with seed eval_seed + i."""
     select_episodes: int = 50
     """Further noise-free training-world episodes after every epoch, on their own seeds, that choose best.pt
-    (success rate, then mean return).  Ten episodes (R_epoch's) are too few: late epochs tie at 90-100 % there
-    while their success on 100 held-out episodes ranges over 78-92 %.  0: choose on the R_epoch episodes."""
+    (success rate, then mean return); R_epoch's ten are too few to rank late epochs.  0: choose on the R_epoch
+    episodes."""
     select_seed: int = 2_000_000
     """Selection episode i of every epoch resets the eval env with seed select_seed + i."""
     torch_threads: int = 1
     """torch.set_num_threads for the run (small networks: 1 thread avoids synchronisation overhead)."""
     flush_denormal: bool = True
     """Flush denormal floats to zero during the run (:mod:`drl_nav.agents.cpu`): trained networks then update
-    25-40 % faster on x86 CPUs; results change only below 1.2e-38."""
+    faster on x86 CPUs; results change only below 1.2e-38."""
     progress: bool = True
-    """Draw a one-line progress bar on stderr."""
+    """Progress on stderr: a one-line bar redrawn on a terminal, plain lines in a file or CI log."""
     progress_shaping: float = 10.0
     """k of the training-only progress term k * (d - gamma * d') (d: goal distance, m); 0 = off.
     Every reported return (R_epoch, R_ep) is the paper's reward (see :mod:`drl_nav.env.shaping`)."""
     progress_gamma: Optional[float] = 1.0
-    """gamma of the progress term: None = the agent's discount (potential-based, policy-invariant, which was
-    tried and left the agents wandering: 0-20 % success after 300k steps); 1.0 = a plain progress reward
-    k * (d - d'), which makes approaching the goal pay."""
+    """gamma of the progress term: None = the agent's discount (potential-based, policy-invariant); 1.0 = a plain
+    progress reward k * (d - d'), which makes approaching the goal pay."""
     running_reward_scale: float = 0.5
     """Training-only factor on the running term v - |omega| of non-terminal steps; 1 = the paper's reward.
-    Halving it halves what a collision-free wander until the timeout is worth.  (0.1 with the potential-based
-    term was tried: the agents then stood still, the -100 collision outweighing everything.)"""
+    Halving it halves what a collision-free wander until the timeout is worth."""
     progress_distance: str = "path"
     """How the progress term measures d: 'path' (the shortest collision-free route on the episode's map, so a
     detour round a wall is progress; in-process training only) or 'euclidean' (straight line; training over
@@ -141,20 +133,17 @@ class TrainerConfig:
     """Training-only cost of every non-terminal step (standing still in front of an obstacle is then not free)."""
     proximity_penalty: float = 2.0
     """c of the training-only obstacle term -c * max(0, 1 - r_min / proximity_range) (r_min: nearest sector, m;
-    0 = off).  On 100 held-out training-world episodes after 40 epochs (best.pt, mean of seeds 0, 1, 2) it took
-    GRU-TD3 from 77 to 86 % and GRU-Attention TD3 from 78 to 87 %; TD3 gained nothing (79 % either way)."""
+    0 = off)."""
     proximity_range: float = 0.5
-    """m from the laser (0.25 m beyond the footprint); the obstacle term starts when the nearest sector is closer.
-    The 1 m doors and channels of test3 leave 0.5 m on each side: only their exact centre line is free of it,
-    and the shipped TD3 and GRU-Attention TD3 (seed 0, 100 epochs) fail at test3's 1 m channel; over three seeds
-    at 40 epochs test3 is no worse with the term than without (README, Over seeds)."""
+    """Range below which the obstacle term starts, m from the laser (0.25 m beyond the footprint).  The 1 m doors
+    and channels of test3 leave 0.5 m on each side: only their exact centre line is free of it."""
     turn_change_penalty: float = 0.0
-    """c_w of the training-only turn-change term -c_w * |omega' - omega| (rad/s, measured); 0 = off.  Tried against
-    TD3's timeouts (a memoryless policy turning left and right in turn): 0.5 gave TD3 (seed 0) 81 / 83 % (best.pt /
-    last.pt) on 100 held-out training-world episodes at 40 epochs and 89 / 82 % at 100, against 79 / 77 and
-    85 / 84 % without; within the spread between seeds, so it stays off.  (A step penalty of 0.1 gave 80 / 74 %.)"""
+    """c_w of the training-only turn-change term -c_w * |omega' - omega| (omega measured, rad/s); 0 = off."""
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""
+    async_evaluation: bool = False
+    """Play each epoch's evaluation and selection episodes in a worker process, on a snapshot of the epoch's
+    learner, while the next epoch trains (in-process training; same rows and best.pt, log.csv one epoch late)."""
 
     def __post_init__(self) -> None:
         for name, minimum in (("epochs", 1), ("steps_per_epoch", 1), ("eval_episodes", 1), ("select_episodes", 0),

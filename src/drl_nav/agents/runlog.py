@@ -23,6 +23,9 @@ LOG_COLUMNS = (
 ) + WALL_TIME_COLUMNS
 """Columns of ``log.csv``, one row per epoch.  Rates are fractions of the evaluation episodes; ``select_*`` are
 those of the selection episodes that choose best.pt (empty when the run has none)."""
+FAMILY_PREFIX = "success_"
+"""Prefix of the per-world-family success columns (``success_<family>``): success rate of that family's episodes
+among an epoch's evaluation and selection episodes, when the env names a family in ``info['world_family']``."""
 
 
 def umask_file_mode() -> int:
@@ -50,13 +53,20 @@ def write_text_atomic(text: str, path: str) -> None:
 
 def write_log_csv(rows: Sequence[Mapping[str, Any]], path: str) -> None:
     """Rewrite the whole log (it is short) so that it always matches the checkpoint's rows exactly."""
+    columns = log_columns(rows)
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=LOG_COLUMNS, lineterminator="\n")
+    writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
     for row in rows:
-        writer.writerow({k: _format(row.get(k, float("nan"))) for k in LOG_COLUMNS})
+        writer.writerow({k: _format(row.get(k, float("nan"))) for k in columns})
     write_text_atomic(buffer.getvalue(), path)
     mirror_rows(rows, os.path.dirname(os.path.abspath(path)))  # the same rows as TensorBoard events
+
+
+def log_columns(rows: Sequence[Mapping[str, Any]]) -> Sequence[str]:
+    """:data:`LOG_COLUMNS`, then a ``success_<family>`` column per world family that any row names (sorted)."""
+    families = sorted({k for row in rows for k in row if k.startswith(FAMILY_PREFIX) and k not in LOG_COLUMNS})
+    return tuple(LOG_COLUMNS) + tuple(families)
 
 
 def read_log_csv(path: str) -> list:
