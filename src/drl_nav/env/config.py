@@ -18,9 +18,9 @@ class RewardConfig:
     """The paper's reward (3.5): r_g on reaching the goal, r_c on collision, else v - |omega|."""
 
     goal_reward: float = 80.0
-    """r_g, given on the step that reaches the goal (paper: 80)."""
+    """r_g, the reward of the step that reaches the goal, which ends the episode (paper: 80)."""
     collision_reward: float = -100.0
-    """r_c, given on the step that collides (paper: -100)."""
+    """r_c, the reward of the step that collides, which ends the episode (paper: -100)."""
     linear_weight: float = 1.0
     """Weight of the measured linear velocity v (m/s) in the running reward (paper: 1)."""
     angular_weight: float = 1.0
@@ -52,6 +52,7 @@ class EnvConfig:
     max_steps: Optional[int] = None
     """Step limit (agent actions) that truncates an episode; ``None``: the world's ``scenario.max_steps``."""
     reward: RewardConfig = field(default_factory=RewardConfig)
+    """The reward terms (the ``reward:`` section), the paper's by default."""
 
     def __post_init__(self) -> None:
         if self.n_sectors < 1:

@@ -76,7 +76,9 @@ class SimConfig:
     max_reset_tries: int = 1000
     """Draws of start, goal and boxes tried before a reset gives up."""
     robot: RobotConfig = field(default_factory=RobotConfig)
+    """The base (the ``robot:`` section)."""
     laser: LaserConfig = field(default_factory=LaserConfig)
+    """The scanner (the ``laser:`` section)."""
 
     @property
     def dt(self) -> float:
