@@ -101,3 +101,24 @@ def get_suite(name: str) -> Suite:
 def run_suite(name: str, options: SuiteOptions) -> Dict[str, Any]:
     """Run suite ``name`` with ``options``; returns its summary."""
     return get_suite(name).run(options)
+
+
+def suite_from_cli(args: Any) -> int:
+    """``evaluate --suite NAME``: the evaluate flags as :class:`SuiteOptions`; an unknown suite or bad
+    data prints one error line and returns 2."""
+    import sys
+
+    from ..sim.occupancy import WorldFileError
+
+    models = tuple(m for group in args.model for m in group.split(",") if m)
+    options = SuiteOptions(models=models, out=args.out, runs=args.runs, seed=args.seed, noise_std=args.noise_std,
+                           footprint_radius=args.footprint_radius, data=args.barn, baseline=not args.no_baseline,
+                           jobs=args.jobs, progress=not args.no_progress)
+    try:
+        suite = get_suite(args.suite)
+        suite.run(options)
+    except (ValueError, WorldFileError, FileNotFoundError) as exc:
+        print("evaluate --suite %s: error: %s" % (args.suite, exc), file=sys.stderr)
+        return 2
+    print("Suite %s: tables and runs in %s" % (args.suite, args.out))
+    return 0

@@ -1,0 +1,95 @@
+"""Read a SLAM / ``map_saver`` map (map_server YAML + PGM or PNG) with map_server's exact rules.
+
+Keys: ``image`` (relative to the YAML), ``resolution`` (m/cell), ``origin`` ([x, y, yaw] of the
+lower-left pixel, m, rad), ``negate``, ``occupied_thresh``, ``free_thresh`` and ``mode``
+(``trinary``, the default; ``scale``; ``raw``).  Per pixel, the colour channels are averaged (the
+alpha channel too in trinary mode, as map_server does), inverted when ``negate`` is set, and
+``p = (255 - average) / 255``:
+
+* trinary: ``p > occupied_thresh`` -> 100, ``p < free_thresh`` -> 0, else -1 (unknown);
+* scale: the same ends, else ``1 + 98 (p - free) / (occupied - free)``; a transparent pixel is -1;
+* raw: the average itself is the value (0 free, 1-100 occupancy, anything else unknown).
+"""
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, List, Tuple
+
+import cv2
+import numpy as np
+
+from ..occupancy import FREE, MAP_KEYS, OCCUPIED, UNKNOWN, OccupancyGrid, read_yaml
+from .sdf import WorldImportError
+
+MODES = ("trinary", "scale", "raw")
+
+
+def decode_map_image(pixels: np.ndarray, mode: str, negate: bool, occupied_thresh: float,
+                     free_thresh: float) -> np.ndarray:
+    """ROS OccupancyGrid values (int8, rows top-down as in the image) of an 8-bit image under ``mode``."""
+    pixels = np.asarray(pixels)
+    channels = 1 if pixels.ndim == 2 else pixels.shape[2]
+    has_alpha = channels in (2, 4)
+    if pixels.ndim == 2:
+        average = pixels.astype(np.float64)
+    elif mode == "trinary" or not has_alpha:
+        average = pixels.astype(np.float64).mean(axis=2)
+    else:
+        average = pixels[:, :, :-1].astype(np.float64).mean(axis=2)
+    if negate:
+        average = 255.0 - average
+    if mode == "raw":
+        raw = np.rint(average).astype(np.int32)
+        return np.where(raw == 0, FREE, np.where(raw <= 100, raw, UNKNOWN)).astype(np.int8)
+    p = (255.0 - average) / 255.0
+    values = np.full(p.shape, UNKNOWN, dtype=np.int8)
+    if mode == "scale":
+        ratio = (p - free_thresh) / (occupied_thresh - free_thresh)
+        scaled = np.clip(np.rint(1.0 + 98.0 * ratio), 1, 99).astype(np.int8)
+        transparent = pixels[:, :, -1] == 0 if has_alpha else np.zeros(p.shape, dtype=bool)
+        values = np.where(transparent, UNKNOWN, scaled).astype(np.int8)
+    values[p > occupied_thresh] = OCCUPIED
+    values[p < free_thresh] = FREE
+    return values
+
+
+def read_map_server_map(path: str) -> Tuple[OccupancyGrid, Dict[str, Any], List[str]]:
+    """(grid, the YAML's keys, warnings) of a map_server map; errors name the file and the key."""
+    data = read_yaml(path)
+    warnings = ["%s: key '%s' is not a map_server key; ignored" % (path, key)
+                for key in data if key not in MAP_KEYS + ("scenario", "name", "description")]
+    for key in ("image", "resolution", "origin"):
+        if key not in data:
+            raise WorldImportError("%s: not a map_server map: missing key '%s'" % (path, key))
+    mode = str(data.get("mode", "trinary")).strip().lower()
+    if mode not in MODES:
+        raise WorldImportError("%s: key 'mode' must be one of %s, got '%s'" % (path, ", ".join(MODES), mode))
+    try:
+        resolution = float(data["resolution"])
+        origin = [float(v) for v in data["origin"]]
+        negate = bool(int(data.get("negate", 0)))
+        occupied = float(data.get("occupied_thresh", 0.65))
+        free = float(data.get("free_thresh", 0.196))
+    except (TypeError, ValueError) as exc:
+        raise WorldImportError("%s: malformed map key: %s" % (path, exc)) from exc
+    if len(origin) != 3:
+        raise WorldImportError("%s: key 'origin' must be [x, y, yaw]" % path)
+    if abs(origin[2]) > 1e-9:
+        raise WorldImportError("%s: key 'origin': a rotated map (yaw %g rad) is not supported" % (path, origin[2]))
+    if resolution <= 0.0:
+        raise WorldImportError("%s: key 'resolution' must be positive" % path)
+    if not 0.0 <= free < occupied <= 1.0:
+        raise WorldImportError("%s: need 0 <= free_thresh < occupied_thresh <= 1, got %g and %g"
+                               % (path, free, occupied))
+    image = str(data["image"])
+    image_path = image if os.path.isabs(image) else os.path.join(os.path.dirname(os.path.abspath(path)), image)
+    if not os.path.isfile(image_path):
+        raise WorldImportError("%s: key 'image': image file '%s' not found" % (path, image))
+    pixels = cv2.imread(image_path, cv2.IMREAD_UNCHANGED)
+    if pixels is None:
+        raise WorldImportError("%s: key 'image': cannot read '%s' as an image" % (path, image))
+    if pixels.dtype != np.uint8:
+        raise WorldImportError("%s: key 'image': expected an 8-bit image, got %s" % (path, pixels.dtype))
+    values = decode_map_image(pixels, mode, negate, occupied, free)
+    grid = OccupancyGrid(values[::-1].copy(), resolution, (origin[0], origin[1], 0.0))  # row 0 = lowest y
+    return grid, data, warnings
