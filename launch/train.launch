@@ -11,6 +11,8 @@
   <arg name="out" default="drl_nav_runs/$(arg agent)_seed$(arg seed)" doc="Run directory (config, logs, checkpoints/best.pt); a relative path is relative to ROS_HOME (~/.ros by default)."/>
   <arg name="epoch_steps" default="" doc="Env steps per epoch; empty = agent_node's default (~epoch_steps)."/>
   <arg name="eval_episodes" default="" doc="Noise-free episodes after each epoch (R_epoch); empty = agent_node's default."/>
+  <arg name="select_episodes" default="" doc="Noise-free episodes after R_epoch's that choose best.pt; empty = agent_node's default (50)."/>
+  <arg name="resume" default="false" doc="Continue the run in out from its checkpoints/last.pt (replay and RNG states included)."/>
   <arg name="world" default="train" doc="The training world (train) or a path to a world YAML."/>
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config (slows training down)."/>
 
@@ -30,6 +32,8 @@
     <param if="$(eval arg('epochs') != '')" name="epochs" value="$(arg epochs)"/>
     <param if="$(eval arg('epoch_steps') != '')" name="epoch_steps" value="$(arg epoch_steps)"/>
     <param if="$(eval arg('eval_episodes') != '')" name="eval_episodes" value="$(arg eval_episodes)"/>
+    <param if="$(eval arg('select_episodes') != '')" name="select_episodes" value="$(arg select_episodes)"/>
+    <param name="resume" value="$(arg resume)"/>
     <param name="out" value="$(arg out)"/>
   </node>
 </launch>

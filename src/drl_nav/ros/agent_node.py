@@ -48,6 +48,11 @@ class AgentNodeConfig:
     """Train mode: env steps per epoch."""
     eval_episodes: int = 10
     """Train mode: noise-free episodes after each epoch; their mean return is R_epoch."""
+    select_episodes: int = 50
+    """Train mode: further noise-free episodes after R_epoch's that choose best.pt (success rate, then mean
+    return), as ``TrainerConfig.select_episodes`` in-process; 0 = choose on R_epoch's episodes."""
+    resume: bool = False
+    """Train mode: continue the run in ``out`` from its checkpoints/last.pt (learner, replay, RNG states)."""
     out: str = "train_output"
     """Train mode: run directory (log.csv, config.yaml, checkpoints/)."""
     agent_config: Dict[str, Any] = field(default_factory=dict)

@@ -19,21 +19,23 @@ def run_training_node(config, env_config: EnvConfig) -> None:
     """Train from the NavState stream until ``~epochs`` epochs are done, then shut the node down.
 
     Uses the train-mode fields of :class:`drl_nav.ros.agent_node.AgentNodeConfig` (~seed, ~epochs,
-    ~epoch_steps, ~eval_episodes, ~out, ~agent_config).
+    ~epoch_steps, ~eval_episodes, ~select_episodes, ~resume, ~out, ~agent_config).
     """
     from drl_nav.msg import NavState
 
     trainer_values = {"seed": config.seed, "epochs": config.epochs, "steps_per_epoch": config.epoch_steps,
-                      "eval_episodes": config.eval_episodes, "progress": False}
+                      "eval_episodes": config.eval_episodes, "select_episodes": config.select_episodes,
+                      "progress": False}
     agent_values = dict(config.agent_config, agent=config.agent)
     out = os.path.abspath(os.path.expanduser(config.out))
     trainer = OnlineTrainer(build_config(AgentConfig, agent_values, source="~agent_config"),
                             build_config(TrainerConfig, trainer_values, source="~trainer"), out,
                             extra_config={"trained_over": "ros", "env": config_to_dict(env_config)},
-                            sector_range_scale=env_config.sector_range_scale, omega_max=env_config.omega_max)
+                            sector_range_scale=env_config.sector_range_scale, omega_max=env_config.omega_max,
+                            resume=config.resume)
     cmd = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
     wait_for_subscriber(cmd)
-    state = {"episode": None, "epochs_logged": 0}
+    state = {"episode": None, "epochs_logged": trainer.epoch}
 
     def on_state(msg) -> None:
         s = np.asarray(msg.state, dtype=np.float32)
