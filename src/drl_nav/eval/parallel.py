@@ -42,16 +42,18 @@ class EpisodePlayer:
     """Plays :class:`EpisodeTask` chunks with loaded agents; keeps one :class:`WorldEnvs` per world."""
 
     def __init__(self, agents: Sequence[EvaluatedAgent], max_steps: Optional[int] = None,
-                 worlds: Optional[Dict[str, World]] = None) -> None:
+                 worlds: Optional[Dict[str, World]] = None, env_overrides: Optional[Dict[str, Any]] = None) -> None:
         self.agents = list(agents)
         self.max_steps = max_steps
+        self.env_overrides = dict(env_overrides or {})
+        """NavEnv overrides of every env (see :class:`WorldEnvs`), in this process and the workers."""
         self._worlds = {w.path: w for w in (worlds or {}).values()}
         self._envs: Dict[str, WorldEnvs] = {}
 
     def envs(self, world_path: str) -> WorldEnvs:
         if world_path not in self._envs:
             world = self._worlds.get(world_path) or World.load(world_path)
-            self._envs[world_path] = WorldEnvs(world, max_steps=self.max_steps)
+            self._envs[world_path] = WorldEnvs(world, max_steps=self.max_steps, overrides=self.env_overrides)
         return self._envs[world_path]
 
     def play(self, task: EpisodeTask) -> List[EpisodeRecord]:
@@ -66,14 +68,14 @@ _WORKER: Optional[EpisodePlayer] = None
 
 
 def _start_worker(models: Sequence[str], dwa_config: Optional[DWAConfig], max_steps: Optional[int],
-                  torch_threads: Optional[int]) -> None:
+                  torch_threads: Optional[int], env_overrides: Optional[Dict[str, Any]] = None) -> None:
     global _WORKER
     agents = load_agents(models, dwa_config=dwa_config)
     if torch_threads is not None and any(a.kind != DWA_SPEC for a in agents):
         import torch
 
         torch.set_num_threads(int(torch_threads))
-    _WORKER = EpisodePlayer(agents, max_steps)
+    _WORKER = EpisodePlayer(agents, max_steps, env_overrides=env_overrides)
 
 
 def _play_in_worker(numbered: Tuple[int, EpisodeTask]) -> Tuple[int, List[EpisodeRecord]]:
@@ -105,7 +107,8 @@ def play_tasks(tasks: Sequence[EpisodeTask], player: EpisodePlayer, models: Sequ
     results: List[Any] = [None] * len(tasks)
     context = multiprocessing.get_context("spawn")
     with context.Pool(min(jobs, len(tasks)), initializer=_start_worker,
-                      initargs=(list(models), dwa_config, player.max_steps, torch_threads)) as pool:
+                      initargs=(list(models), dwa_config, player.max_steps, torch_threads,
+                                player.env_overrides)) as pool:
         for index, records in pool.imap_unordered(_play_in_worker, list(enumerate(tasks))):
             results[index] = records
     return results

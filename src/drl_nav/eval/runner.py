@@ -63,9 +63,12 @@ class ShortestPaths:
 class WorldEnvs:
     """One NavEnv per sensor-noise setting of one world, built on first use."""
 
-    def __init__(self, world: World, max_steps: Optional[int] = None) -> None:
+    def __init__(self, world: World, max_steps: Optional[int] = None,
+                 overrides: Optional[Dict[str, Any]] = None) -> None:
         self.world = world
         self.max_steps = max_steps
+        self.overrides = dict(overrides or {})
+        """Further NavEnv overrides of every env (e.g. ``radius``: the robot's footprint, m)."""
         self._envs: Dict[Tuple[float, float], NavEnv] = {}
         probe = self.get(0.0, 0.0)
         self.shortest_paths = ShortestPaths(world, probe.sim_config.robot.radius, probe.config.goal_tolerance)
@@ -73,7 +76,7 @@ class WorldEnvs:
     def get(self, noise_std: float, dropout: float) -> NavEnv:
         key = (float(noise_std), float(dropout))
         if key not in self._envs:
-            overrides: Dict[str, Any] = {"noise_std": key[0], "dropout": key[1]}
+            overrides: Dict[str, Any] = dict(self.overrides, noise_std=key[0], dropout=key[1])
             if self.max_steps is not None:
                 overrides["max_steps"] = self.max_steps
             self._envs[key] = NavEnv.from_world(self.world, seed=0, **overrides)

@@ -21,6 +21,7 @@ from ..sim import SimConfig, Simulator, World, WorldFileError
 from ..sim.simulator import ResetError
 from ..sim.types import Pose2D
 from . import conversions as conv
+from .mover_msgs import mover_array_msg, mover_markers_msg
 from .params import read_config
 
 MODES = ("realtime", "lockstep")
@@ -75,6 +76,14 @@ class WorldNode:
         self.contact_pub = rospy.Publisher("contact", Contact, queue_size=10)
         self.map_pub = rospy.Publisher("map", OccupancyGridMsg, queue_size=1, latch=True)
         self.goal_pub = rospy.Publisher("goal", PoseStamped, queue_size=1, latch=True)
+        self.movers_pub = self.movers_truth_pub = None
+        if world.scenario.movers.count > 0:
+            from visualization_msgs.msg import MarkerArray
+
+            from drl_nav.msg import MoverArray
+
+            self.movers_pub = rospy.Publisher("movers", MarkerArray, queue_size=10)
+            self.movers_truth_pub = rospy.Publisher("movers/ground_truth", MoverArray, queue_size=10)
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if config.publish_clock else None
         self.tf = tf2_ros.TransformBroadcaster() if config.publish_tf else None
         if config.publish_tf:
@@ -140,6 +149,7 @@ class WorldNode:
         """Publish clock, scan, odom, contact and tf, all stamped with the current sim time."""
         cfg = self.config
         sim = self.sim
+        stamp_is_reset = stamp is not None  # _reset passes its stamp
         if stamp is None:
             stamp = rospy.Time.from_sec(sim.time)
             self._publish_clock(stamp)
@@ -152,6 +162,10 @@ class WorldNode:
         contact.in_contact = bool(touched)
         self.contact_pub.publish(contact)
         self.scan_pub.publish(conv.scan_to_msg(sim.scan(), stamp, cfg.laser_frame))
+        if self.movers_pub is not None:
+            states = sim.mover_states()
+            self.movers_pub.publish(mover_markers_msg(states, stamp, cfg.map_frame, clear_first=stamp_is_reset))
+            self.movers_truth_pub.publish(mover_array_msg(states, stamp, cfg.map_frame))
 
     # ----------------------------------------------------------------- realtime loop
     def spin(self) -> None:
@@ -189,7 +203,9 @@ def main() -> None:
     Publishes (relative names, remap in launch):
       scan (sensor_msgs/LaserScan, frame ``~laser_frame``), odom (nav_msgs/Odometry; twist = the robot's
       actual v, m/s, and omega, rad/s), contact (drl_nav/Contact), map (nav_msgs/OccupancyGrid, latched,
-      with the episode's boxes), goal (geometry_msgs/PoseStamped, latched), /clock (sim time),
+      with the episode's boxes, not the movers), goal (geometry_msgs/PoseStamped, latched), /clock (sim time),
+      in a world with movers: movers (visualization_msgs/MarkerArray, map frame, one marker per mover)
+      and movers/ground_truth (drl_nav/MoverArray: pose, velocity m/s and size m of each), every tick,
       tf map -> odom -> base_link -> laser.
     Subscribes:
       r1/cmd_vel (geometry_msgs/Twist): linear.x m/s clipped to [0, 1], angular.z rad/s clipped to [-1, 1].
