@@ -33,6 +33,12 @@ def cmd_worlds_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_worlds_import(args: argparse.Namespace) -> int:
+    from .sim.importers.cli import import_from_cli
+
+    return import_from_cli(args)
+
+
 def cmd_worlds_list(args: argparse.Namespace) -> int:
     from .sim import World, available_worlds
 
@@ -77,6 +83,10 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    if args.suite:
+        from .eval.suites import suite_from_cli
+
+        return suite_from_cli(args)
     from .eval.evaluate import evaluate
 
     models = [m for group in args.model for m in group.split(",") if m]
@@ -164,6 +174,22 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--config", default=None, help="recipe YAML whose worlds.families.FAMILY sets the ranges")
     gen.add_argument("--out", required=True, help="folder for FAMILY_SEED.yaml + .pgm")
     gen.set_defaults(func=cmd_worlds_generate)
+    imp = worlds.add_parser("import", help="a Gazebo SDF world or a SLAM / map_saver map into a drl_nav world")
+    imp.add_argument("source", help="a Gazebo SDF world (.world, .sdf) or a map_server / map_saver YAML")
+    imp.add_argument("--out", required=True, help="folder for NAME.yaml + NAME.pgm")
+    imp.add_argument("--name", default=None, help="world name (default: the source's file name)")
+    imp.add_argument("--resolution", type=float, default=None, help="SDF raster cell size, m (default 0.05)")
+    imp.add_argument("--margin", type=float, default=None,
+                     help="free space kept around an SDF world's obstacles, start and goal, m (default 1)")
+    imp.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "YAW"), default=None,
+                     help="fixed start pose, m, m, rad (default: random in the free space)")
+    imp.add_argument("--goal", type=float, nargs=2, metavar=("X", "Y"), default=None,
+                     help="fixed goal, m (default: random in the free space)")
+    imp.add_argument("--max-steps", type=int, default=None, help="step limit (default: from the map's size)")
+    imp.add_argument("--model-path", action="append", default=[],
+                     help="folder searched first for <include> model:// URIs; repeatable")
+    imp.add_argument("--include-non-static", action="store_true", help="also draw models that are not <static>")
+    imp.set_defaults(func=cmd_worlds_import)
     listing = worlds.add_parser("list", help="list the shipped worlds")
     listing.set_defaults(func=cmd_worlds_list)
 
@@ -214,6 +240,14 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--jobs", type=int, default=0, help=JOBS_HELP)
     ev.add_argument("--no-baseline", action="store_true", help="leave out the DWA baseline row")
     ev.add_argument("--no-progress", action="store_true", help="no progress output")
+    ev.add_argument("--suite", default=None,
+                    help="run a named suite instead of --world (barn: the BARN benchmark, see docs/barn.md)")
+    ev.add_argument("--barn", default=None, metavar="DIR_OR_TARBALL",
+                    help="--suite barn: BARN worlds folder or tarball (default: the shipped data/barn tarball)")
+    ev.add_argument("--runs", type=int, default=None,
+                    help="--suite: runs per world (barn default 2: nominal + one with 0.02 m laser noise)")
+    ev.add_argument("--footprint-radius", type=float, default=None,
+                    help="--suite: robot footprint radius, m (default: the robot's 0.25; a Jackal: 0.33)")
     ev.add_argument("--out", required=True, help="output directory")
     ev.set_defaults(func=cmd_evaluate)
 
