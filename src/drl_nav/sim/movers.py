@@ -234,6 +234,15 @@ class MovingObstacles:
                 sx=2.0 * r if disc else 2.0 * hx, sy=2.0 * r if disc else 2.0 * hy))
         return tuple(out)
 
+    def set_mover(self, k: int, x: float, y: float, vx: float, vy: float) -> None:
+        """Put mover ``k`` at (x, y) m moving at (vx, vy) m/s (a scripted scene; no overlap test)."""
+        self.shapes[k, 0], self.shapes[k, 1] = x, y
+        self.velocity[k] = (vx, vy)
+        self._speed[k] = math.hypot(vx, vy)
+        self._heading[k] = math.atan2(vy, vx)
+        self._static_slack[:] = -np.inf  # the gap bounds no longer hold
+        self._dynamic_slack = -np.inf
+
     # ------------------------------------------------------------------ motion
     def step(self, robot_x: float, robot_y: float, robot_radius: float) -> bool:
         """Advance every mover one tick; True when one of them ran into the robot.
