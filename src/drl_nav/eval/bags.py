@@ -11,7 +11,9 @@ lacks it).  Topics (names in :class:`BagConfig`), all stamped with the simulator
   base_link, measured twist), ``/tf`` (tf2_msgs/TFMessage: map -> odom (identity: the simulator's
   odometry is exact), odom -> base_link, base_link -> laser (identity)) and ``/r1/nav_state``
   (drl_nav/NavState) after the reset and after every step;
-* ``/r1/cmd_vel`` (geometry_msgs/Twist): each step's command (after clipping), stamped when it was given.
+* ``/r1/cmd_vel`` (geometry_msgs/Twist): each step's command (after clipping), stamped when it was given;
+* in a world with movers, ``/movers`` (visualization_msgs/MarkerArray, as the world node draws them)
+  and ``/movers/ground_truth`` (drl_nav/MoverArray) after the reset and after every step.
 
 ``rosbags`` needs Python >= 3.10; it is imported only when a bag is written or read.
 """
@@ -32,6 +34,9 @@ NAV_STATE_TYPE = "drl_nav/msg/NavState"
 TF_MESSAGE_TYPE = "tf2_msgs/msg/TFMessage"
 TF_MESSAGE_DEFINITION = "geometry_msgs/TransformStamped[] transforms\n"
 """tf2_msgs/TFMessage.msg (md5 94810edda583a504dfda3829e70d7eec)."""
+MOVER_TYPES = (("Mover.msg", "drl_nav/msg/Mover"), ("MoverArray.msg", "drl_nav/msg/MoverArray"))
+"""drl_nav's mover messages, registered from msg/ beside NavState.msg."""
+MARKER_ARRAY_TYPE = "visualization_msgs/msg/MarkerArray"
 
 
 @dataclass(frozen=True)
@@ -52,6 +57,10 @@ class BagConfig:
     """geometry_msgs/PoseStamped, latched."""
     map_topic: str = "/map"
     """nav_msgs/OccupancyGrid, latched."""
+    movers_topic: str = "/movers"
+    """visualization_msgs/MarkerArray (worlds with movers)."""
+    movers_truth_topic: str = "/movers/ground_truth"
+    """drl_nav/MoverArray (worlds with movers)."""
     map_frame: str = "map"
     odom_frame: str = "odom"
     base_frame: str = "base_link"
@@ -79,6 +88,10 @@ def ros1_typestore() -> Any:
     with open(nav_state_definition_path()) as handle:
         types = get_types_from_msg(handle.read(), NAV_STATE_TYPE)
     types.update(get_types_from_msg(TF_MESSAGE_DEFINITION, TF_MESSAGE_TYPE))
+    folder = os.path.dirname(nav_state_definition_path())
+    for name, msgtype in MOVER_TYPES:
+        with open(os.path.join(folder, name)) as handle:
+            types.update(get_types_from_msg(handle.read(), msgtype))
     store.register(types)
     return store
 
@@ -159,6 +172,34 @@ class _Messages:
         return self.t["nav_msgs/msg/OccupancyGrid"](header=self.header(seconds, self.config.map_frame), info=info,
                                                     data=data)
 
+    def mover_markers(self, states: Any, seconds: float) -> Any:
+        """One CYLINDER (disc) or CUBE (box) marker per mover, as drl_nav.ros.mover_msgs draws them."""
+        from ..sim.movers import DISPLAY_RGBA
+
+        t = self.t
+        markers = []
+        for state in states:
+            disc = state.shape == "disc"
+            markers.append(t["visualization_msgs/msg/Marker"](
+                header=self.header(seconds, self.config.map_frame), ns="movers", id=int(state.id),
+                type=3 if disc else 1, action=0, pose=self.pose(state.x, state.y, 0.0),
+                scale=self.vector(state.sx, state.sy, 0.5),
+                color=t["std_msgs/msg/ColorRGBA"](*(float(v) for v in DISPLAY_RGBA[state.shape])),
+                lifetime=t["builtin_interfaces/msg/Duration"](sec=0, nanosec=0), frame_locked=False, points=[],
+                colors=[], text="", mesh_resource="", mesh_use_embedded_materials=False))
+        for marker in markers:
+            marker.pose.position.z = 0.25
+        return t[MARKER_ARRAY_TYPE](markers=markers)
+
+    def mover_array(self, states: Any, seconds: float) -> Any:
+        """drl_nav/MoverArray: each mover's id, shape, motion, pose (theta = heading), velocity and size."""
+        t = self.t
+        movers = [t["drl_nav/msg/Mover"](
+            id=int(s.id), shape=s.shape, motion=s.motion,
+            pose=t["geometry_msgs/msg/Pose2D"](x=float(s.x), y=float(s.y), theta=float(s.heading)),
+            velocity=self.vector(s.vx, s.vy), size_x=float(s.sx), size_y=float(s.sy)) for s in states]
+        return t["drl_nav/msg/MoverArray"](header=self.header(seconds, self.config.map_frame), movers=movers)
+
     def nav_state(self, obs: np.ndarray, info: Dict[str, Any], reward: float, terminated: bool, truncated: bool,
                   seconds: float) -> Any:
         state = np.asarray(obs, dtype=np.float32)
@@ -231,6 +272,10 @@ class EpisodeBagWriter:
         self._write(c.scan_topic, "sensor_msgs/msg/LaserScan", m.scan(scan, now), now)
         self._write(c.odom_topic, "nav_msgs/msg/Odometry", m.odometry(pose, info["twist"], now), now)
         self._write(c.nav_state_topic, NAV_STATE_TYPE, m.nav_state(obs, info, reward, terminated, truncated, now), now)
+        movers = env.simulator.mover_states()
+        if movers:
+            self._write(c.movers_topic, MARKER_ARRAY_TYPE, m.mover_markers(movers, now), now)
+            self._write(c.movers_truth_topic, "drl_nav/msg/MoverArray", m.mover_array(movers, now), now)
 
     def close(self) -> None:
         self.writer.close()

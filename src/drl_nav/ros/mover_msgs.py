@@ -12,16 +12,12 @@ from geometry_msgs.msg import Vector3
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..sim.movers import MoverState
+from ..sim.movers import DISPLAY_RGBA, MoverState
 from .conversions import yaw_to_quaternion
 
 MARKER_NAMESPACE = "movers"
 MARKER_HEIGHT = 0.5
 """Height of the drawn shapes, m (the simulator is 2D)."""
-DISC_COLOUR = (0.85, 0.2, 0.75, 0.9)
-"""RGBA of a disc: magenta, apart from the map's black walls and boxes."""
-BOX_COLOUR = (0.95, 0.55, 0.1, 0.9)
-"""RGBA of a box: orange."""
 
 
 def mover_markers_msg(states: Sequence[MoverState], stamp: rospy.Time, frame_id: str,
@@ -55,7 +51,7 @@ def mover_markers_msg(states: Sequence[MoverState], stamp: rospy.Time, frame_id:
         marker.scale.x = state.sx
         marker.scale.y = state.sy
         marker.scale.z = MARKER_HEIGHT
-        marker.color = ColorRGBA(*(DISC_COLOUR if disc else BOX_COLOUR))
+        marker.color = ColorRGBA(*DISPLAY_RGBA[state.shape])
         array.markers.append(marker)
     return array
 

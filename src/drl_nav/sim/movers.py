@@ -35,6 +35,9 @@ _PLACEMENT_TRIES = 300
 """Positions tried per mover (and per patrol waypoint) before placement gives up."""
 _MIN_LEG = 1.0
 """Shortest patrol leg, m."""
+DISPLAY_RGBA = {"disc": (0.85, 0.2, 0.75, 0.9), "box": (0.95, 0.55, 0.1, 0.9)}
+"""Colour of each shape wherever movers are drawn (rviz markers, bags, figures): magenta discs and
+orange boxes, apart from the black walls and the random boxes."""
 
 
 class MoverPlacementError(ValueError):
