@@ -100,11 +100,12 @@ def check_scenario(grid: OccupancyGrid, scenario: Scenario, sim_config: SimConfi
                    resets: int = 5) -> None:
     """Reset the simulator on ``grid`` with ``scenario`` (once when start and goal are fixed, else ``resets``
     times); :class:`WorldImportError` when a start or goal is blocked or the goal is out of reach."""
-    world = World(name="check", path=source, grid=grid, scenario=scenario, map_yaml={})
+    world = World(name=os.path.splitext(os.path.basename(source))[0], path=source, grid=grid, scenario=scenario,
+                  map_yaml={})
     fixed = scenario.start is not None and scenario.goal is not None
     config = dataclasses.replace(sim_config, max_reset_tries=1) if fixed else sim_config
-    simulator = Simulator(world, config)
     try:
+        simulator = Simulator(world, config)
         for seed in range(1 if fixed else max(resets, 1)):
             simulator.reset(seed)
     except ResetError as exc:
@@ -112,8 +113,8 @@ def check_scenario(grid: OccupancyGrid, scenario: Scenario, sim_config: SimConfi
         if fixed:
             raise WorldImportError(
                 "%s: start %s and goal %s: one of them is inside or too close to an obstacle, or the goal "
-                "cannot be reached, for a robot of radius %.2f m" % (source, list(scenario.start),
-                                                                      list(scenario.goal), radius)) from exc
+                "cannot be reached, for a robot of radius %.2f m (%s)" % (
+                    source, list(scenario.start), list(scenario.goal), radius, exc)) from exc
         raise WorldImportError("%s: no random start and goal with a free path between them for a robot of "
                                "radius %.2f m (%s)" % (source, radius, exc)) from exc
 
