@@ -37,6 +37,7 @@ def test_score_formula_on_hand_computed_numbers():
     assert barn_score(True, 20.0, 5.0) == pytest.approx(0.25)
     assert barn_score(True, 50.0, 5.0) == pytest.approx(0.125)
     assert barn_score(False, 8.0, 5.0) == 0.0
+    assert barn_score(True, 8.0, 5.0, time_clip=(4.0, 8.0)) == pytest.approx(0.25)  # the other run.py version
 
 
 def test_protocol_geometry():

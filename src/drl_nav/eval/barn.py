@@ -102,8 +102,9 @@ def score_record(record: EpisodeRecord, world: BarnWorld, protocol: BarnProtocol
         outcome=outcome, time_s=time_s, success_tol=record.success,
         time_tol_s=record.steps * control_period if record.success else float("nan"), outcome_tol=record.outcome,
         reference_length=length,
-        score_challenge=barn_score(success, time_s, length / protocol.challenge_v_max),
-        score_own=barn_score(success, time_s, length / own_v_max), min_clearance=record.min_clearance)
+        score_challenge=barn_score(success, time_s, length / protocol.challenge_v_max, protocol.time_clip),
+        score_own=barn_score(success, time_s, length / own_v_max, protocol.time_clip),
+        min_clearance=record.min_clearance)
 
 
 def unreachable_run(agent: str, world: BarnWorld, run: int, noise_std: float, nominal: bool) -> BarnRun:

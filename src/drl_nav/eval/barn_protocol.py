@@ -32,6 +32,9 @@ class BarnProtocol:
     """A run that has not succeeded or collided by then times out, s."""
     challenge_v_max: float = 2.0
     """The Jackal's top speed that the challenge's T_opt divides by, m/s."""
+    time_clip: Tuple[float, float] = (2.0, 8.0)
+    """The run's time is clipped to [a T_opt, b T_opt] in the score (some versions of the challenge's
+    ``run.py`` use a = 4, which halves the best score to 0.25)."""
     lattice_spacing: float = 0.15
     """Cell size of the obstacle lattice and the reference paths, m."""
     lattice_offset: Tuple[float, float] = (-4.575, 5.075)
@@ -76,13 +79,16 @@ def reference_path_length(cells: np.ndarray, protocol: BarnProtocol = None) -> f
     return float(np.sum(np.hypot(*np.diff(points, axis=0).T)))
 
 
-def barn_score(success: bool, time_s: float, optimal_time_s: float) -> float:
-    """One run's score: ``success * T_opt / clip(T, 2 T_opt, 8 T_opt)`` (0 on failure, 0.5 at best)."""
+def barn_score(success: bool, time_s: float, optimal_time_s: float,
+               time_clip: Tuple[float, float] = BarnProtocol.time_clip) -> float:
+    """One run's score: ``success * T_opt / clip(T, 2 T_opt, 8 T_opt)`` (0 on failure, 0.5 at best);
+    ``time_clip`` replaces the (2, 8)."""
     if not success:
         return 0.0
     if not optimal_time_s > 0.0:
         raise ValueError("optimal time must be positive, got %r" % optimal_time_s)
-    return float(optimal_time_s / np.clip(time_s, 2.0 * optimal_time_s, 8.0 * optimal_time_s))
+    low, high = time_clip
+    return float(optimal_time_s / np.clip(time_s, low * optimal_time_s, high * optimal_time_s))
 
 
 def first_arrival_step(xs: np.ndarray, ys: np.ndarray, goal: Sequence[float], radius: float) -> int:
