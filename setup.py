@@ -88,7 +88,7 @@ def pip_setup_arguments() -> dict:
         license="BSD",
         packages=find_packages("src"),
         package_dir={"": "src"},
-        python_requires=">=3.10",
+        python_requires=">=3.8",  # the syntax; docs/platforms.md says what is tested where
         install_requires=INSTALL_REQUIRES,
         extras_require={"gym": ["gymnasium>=1.0"], "test": ["pytest", "gymnasium>=1.0", "stable-baselines3>=2.0"]},
         entry_points={"console_scripts": ["drl_nav = drl_nav.cli:main"]},
