@@ -54,6 +54,10 @@ class EpisodeRecord:
     """The episode's random boxes (for drawing its map)."""
     bag: Optional[str] = None
     """Path of the episode's rosbag, if one was recorded."""
+    movers: Tuple[Any, ...] = ()
+    """The episode's movers at the reset (:class:`drl_nav.sim.movers.MoverState`), for drawing them."""
+    mover_xy: Optional[np.ndarray] = field(default=None, repr=False)
+    """Mover centres after the reset and after every step, ``(steps + 1, movers, 2)`` m; None without movers."""
 
     @property
     def success(self) -> bool:

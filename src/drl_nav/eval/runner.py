@@ -100,6 +100,8 @@ def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optio
         bag = EpisodeBagWriter(bag_path)
         bag.start(env, obs, info)
     xs, ys, omegas = [info["pose"].x], [info["pose"].y], []
+    movers = env.simulator.movers
+    mover_xy = None if movers is None else [movers.positions]
     try:
         while True:
             action = policy.act(obs, info)
@@ -109,6 +111,8 @@ def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optio
             xs.append(info["pose"].x)
             ys.append(info["pose"].y)
             omegas.append(abs(info["velocity"].omega))
+            if mover_xy is not None:
+                mover_xy.append(movers.positions)
             if bag is not None:
                 bag.step(env, command_time, obs, reward, terminated, truncated, info)
             if terminated or truncated:
@@ -128,4 +132,5 @@ def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optio
                                               env.sim_config.robot.radius, xs_a, ys_a),
         start=(episode.start.x, episode.start.y, episode.start.yaw), goal=tuple(episode.goal),
         xs=xs_a, ys=ys_a, boxes=tuple(episode.boxes), bag=bag_path,
+        movers=tuple(episode.movers), mover_xy=None if mover_xy is None else np.asarray(mover_xy),
     )

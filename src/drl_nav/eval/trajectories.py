@@ -4,6 +4,7 @@ Same conventions as :mod:`drl_nav.sim.render`: BGR images, +y up (the map's row 
 walls, boxes and the 1 m grid in its colours.  Around the map: a title, metre ticks on both axes
 with their labels, and a legend.  Start: teal ring with a heading tick; goal: red ring of the goal
 tolerance; a collision: a black X where the robot stopped; a timeout: a square in the path's colour.
+Moving obstacles: each one's track over the episode, faded, and its outline where the episode ended.
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ import numpy as np
 
 from ..sim import render
 from ..sim.geometry import rasterise_boxes
+from ..sim.movers import DISPLAY_RGBA
 from ..sim.occupancy import UNKNOWN
 from ..sim.world import World
 from .records import EpisodeRecord
@@ -33,6 +35,8 @@ LEGEND_WIDTH_PX = 340
 LEGEND_ROW_PX = 24
 MAP_SIDE_PX = 640
 """Longer side of the map, px."""
+MOVER_TRACK_OPACITY = 0.35
+"""Opacity of the movers' tracks over the map (the robot's paths are drawn opaque on top)."""
 _FONT = cv2.FONT_HERSHEY_SIMPLEX
 _SHIFT = 4
 
@@ -171,6 +175,32 @@ class MapFigure:
         self.legend.append(("start (footprint)", "ring", START_COLOUR))
         self.legend.append(("goal (%.2g m ring)" % self.goal_tolerance, "disc", render.GOAL_COLOUR))
 
+    def mover_tracks(self, record: EpisodeRecord) -> None:
+        """Each mover's track over the episode, faded, and its outline where the episode ended."""
+        tracks = record.mover_xy
+        if tracks is None or not record.movers:
+            return
+        overlay = self.image.copy()
+        canvas, self.image = self.image, overlay
+        shapes = set()
+        for k, mover in enumerate(record.movers):
+            colour = _rgba_to_bgr(DISPLAY_RGBA[mover.shape])
+            self.path(tracks[:, k, 0], tracks[:, k, 1], colour, 3)
+            shapes.add(mover.shape)
+        self.image = cv2.addWeighted(overlay, MOVER_TRACK_OPACITY, canvas, 1.0 - MOVER_TRACK_OPACITY, 0.0)
+        for k, mover in enumerate(record.movers):
+            colour = _rgba_to_bgr(DISPLAY_RGBA[mover.shape])
+            x, y = tracks[-1, k]
+            if mover.shape == "disc":
+                self.circle(x, y, mover.sx / 2.0, colour, 2)
+            else:
+                corners = [(x - mover.sx / 2, y - mover.sy / 2), (x + mover.sx / 2, y - mover.sy / 2),
+                           (x + mover.sx / 2, y + mover.sy / 2), (x - mover.sx / 2, y + mover.sy / 2)]
+                for a, b in zip(corners, corners[1:] + corners[:1]):
+                    self.line(a, b, colour, 2)
+        for shape in sorted(shapes):
+            self.legend.append(("moving %s (track, end)" % shape, "line", _rgba_to_bgr(DISPLAY_RGBA[shape])))
+
     def episode_paths(self, styles: Sequence[PathStyle]) -> None:
         """Each episode's path in its colour, then its end marker (collision X, timeout square)."""
         for style in styles:
@@ -213,6 +243,11 @@ class MapFigure:
             cv2.putText(self.image, label, (cx + 18, cy + 5), _FONT, 0.45, render.TEXT_COLOUR, 1, cv2.LINE_AA)
 
 
+def _rgba_to_bgr(rgba) -> Tuple[int, int, int]:
+    """(r, g, b, a) in [0, 1] -> OpenCV (b, g, r) in 0-255."""
+    return int(round(rgba[2] * 255)), int(round(rgba[1] * 255)), int(round(rgba[0] * 255))
+
+
 def episode_caption(record: EpisodeRecord) -> str:
     """'goal in 153 steps, 21.3 m' / 'collision after 12 steps' / 'timeout (300 steps)'."""
     if record.success:
@@ -228,6 +263,7 @@ def draw_episode_figure(world: World, styles: Sequence[PathStyle], title: str, g
     if not styles:
         raise ValueError("nothing to draw")
     figure = MapFigure(world, styles[0].record, title, goal_tolerance, robot_radius)
+    figure.mover_tracks(styles[0].record)
     figure.start_and_goal(styles[0].record)
     figure.episode_paths(styles)
     figure.draw_legend()
