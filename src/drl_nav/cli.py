@@ -244,6 +244,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="run a named suite instead of --world (barn: the BARN benchmark, see docs/barn.md)")
     ev.add_argument("--barn", default=None, metavar="DIR_OR_TARBALL",
                     help="--suite barn: BARN worlds folder or tarball (default: the shipped data/barn tarball)")
+    ev.add_argument("--barn-worlds", default=None, metavar="SPEC",
+                    help="--suite barn: all (default), train, validation (the named split), or indices like 1,5,10-20")
     ev.add_argument("--runs", type=int, default=None,
                     help="--suite: runs per world (barn default 2: nominal + one with 0.02 m laser noise)")
     ev.add_argument("--footprint-radius", type=float, default=None,

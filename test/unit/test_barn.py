@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from drl_nav.eval import suites
-from drl_nav.eval.barn import run_barn, score_record
+from drl_nav.eval.barn import run_barn, score_record, select_worlds
 from drl_nav.eval.barn_protocol import (
     BARN_INDICES,
     BarnProtocol,
@@ -60,6 +60,14 @@ def test_split_is_disjoint_and_covers_the_shipped_worlds():
     assert len(train) == 200 and len(validation) == 50
     assert not set(train) & set(validation) and sorted(train + validation) == list(BARN_INDICES)
     assert validation[:3] == [5, 10, 15]
+
+
+def test_world_selection():
+    assert select_worlds(None) is None and select_worlds("all") is None
+    assert select_worlds("validation") == barn_split()[1] and len(select_worlds("train")) == 200
+    assert select_worlds("1,5,10-12") == [1, 5, 10, 11, 12]
+    with pytest.raises(ValueError, match="--barn-worlds"):
+        select_worlds("first ten")
 
 
 def test_first_arrival_and_scoring_of_a_record():

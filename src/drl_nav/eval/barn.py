@@ -278,13 +278,37 @@ def format_barn_tables(summary: Dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def select_worlds(spec: Optional[str]) -> Optional[List[int]]:
+    """World indices of a ``--barn-worlds`` value: 'all' or None (every world in the source), 'train',
+    'validation' (:func:`barn_split`), or indices and ranges such as '1,5,10-20'."""
+    if spec is None or spec.strip() in ("", "all"):
+        return None
+    spec = spec.strip()
+    if spec in ("train", "validation"):
+        train, validation = barn_split()
+        return train if spec == "train" else validation
+    indices: List[int] = []
+    try:
+        for item in spec.split(","):
+            low, _, high = item.strip().partition("-")
+            indices += list(range(int(low), int(high or low) + 1))
+    except ValueError:
+        raise ValueError("--barn-worlds: expected all, train, validation or indices like 1,5,10-20; got '%s'"
+                         % spec) from None
+    return indices
+
+
 def run_barn_suite(options: SuiteOptions) -> Dict[str, Any]:
-    """The ``barn`` suite of :mod:`drl_nav.eval.suites`."""
+    """The ``barn`` suite of :mod:`drl_nav.eval.suites`; ``options.extra``: ``indices`` (a list) or
+    ``worlds`` (a :func:`select_worlds` value)."""
+    indices = options.extra.get("indices")
+    if indices is None:
+        indices = select_worlds(options.extra.get("worlds"))
     return run_barn(options.models, options.out, source=options.data,
                     runs=DEFAULT_RUNS if options.runs is None else options.runs, seed=options.seed,
                     noise_std=options.noise_std, footprint_radius=options.footprint_radius,
                     baseline=options.baseline, jobs=options.jobs, max_steps=options.max_steps,
-                    indices=options.extra.get("indices"), progress=options.progress)
+                    indices=indices, progress=options.progress)
 
 
 register_suite("barn", run_barn_suite,

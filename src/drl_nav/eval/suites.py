@@ -67,7 +67,7 @@ class Suite:
 
 _SUITES: Dict[str, Suite] = {}
 
-SUITE_MODULES: List[str] = ["drl_nav.eval.barn"]
+SUITE_MODULES: List[str] = ["drl_nav.eval.barn", "drl_nav.eval.generalization"]
 """Modules that register suites when imported (append yours here)."""
 
 
@@ -113,7 +113,8 @@ def suite_from_cli(args: Any) -> int:
     models = tuple(m for group in args.model for m in group.split(",") if m)
     options = SuiteOptions(models=models, out=args.out, runs=args.runs, seed=args.seed, noise_std=args.noise_std,
                            footprint_radius=args.footprint_radius, data=args.barn, baseline=not args.no_baseline,
-                           jobs=args.jobs, progress=not args.no_progress)
+                           jobs=args.jobs, progress=not args.no_progress,
+                           extra={"worlds": getattr(args, "barn_worlds", None)})
     try:
         suite = get_suite(args.suite)
         suite.run(options)
