@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 import sys
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..sim.families import VALIDATION_SEEDS, family_names, generate_world
 from ..sim.world import World
@@ -25,6 +25,7 @@ from .policies import EvaluatedAgent, load_agents
 from .protocol import DEFAULT_EVAL_SEED, EpisodeSpec, episode_plan
 from .records import EpisodeRecord
 from .report import markdown_table, write_episodes_csv, write_json
+from .suites import SuiteOptions, register_suite
 
 OVERALL = "overall"
 """Key of the figures over every family's episodes together."""
@@ -42,7 +43,7 @@ class GeneralizationConfig:
     """Generated worlds per family."""
     episodes_per_world: int = 4
     """Episodes per generated world (25 x 4 = 100 per family)."""
-    episode_seed: int = 40_000
+    episode_seed: int = DEFAULT_EVAL_SEED + 20_000
     """Reset seed of episode 0 in every generated world (episode i: + i)."""
     paper_worlds: Tuple[str, ...] = ("test1", "test2", "test3")
     """Shipped worlds played under the paper's protocol as well (empty: none)."""
@@ -187,6 +188,27 @@ def plot_success(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, 
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def run_generalization_suite(options: SuiteOptions) -> Dict[str, Any]:
+    """``evaluate --suite generalization``: ``runs`` sets the episodes per generated world (default 4), ``seed``
+    the paper worlds' first reset seed (the generated worlds' episodes start at seed + 20000); ``extra`` may set
+    ``worlds_per_family``, ``families`` and ``paper_worlds``.  The DWA baseline joins unless ``baseline`` is off."""
+    models = list(options.models) + (["dwa"] if options.baseline and "dwa" not in options.models else [])
+    values: Dict[str, Any] = {"paper_seed": options.seed, "episode_seed": options.seed + 20_000}
+    if options.runs is not None:
+        values["episodes_per_world"] = int(options.runs)
+    for key in ("worlds_per_family", "families", "paper_worlds"):
+        if key in options.extra:
+            value = options.extra[key]
+            values[key] = int(value) if key == "worlds_per_family" else tuple(value)
+    config = GeneralizationConfig(**values)
+    return run_generalization(models, options.out, config, jobs=options.jobs, max_steps=options.max_steps,
+                              progress=options.progress)
+
+
+register_suite("generalization", run_generalization_suite,
+               "generated worlds of every family (validation seeds, 100 episodes each) and test1-3")
 
 
 def _describe(config: GeneralizationConfig, models: Sequence[str]) -> dict:

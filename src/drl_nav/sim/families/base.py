@@ -18,6 +18,7 @@ import numpy as np
 
 from ...config import ConfigError, config_to_dict
 from ..geometry import inflate
+from ..movers import MoversConfig
 from ..occupancy import FREE, OCCUPIED, OccupancyGrid
 from ..scenario import BoxesConfig, Scenario
 from ..world import World
@@ -78,6 +79,9 @@ class FamilyConfig:
     min_free_share: float = 0.1
     """Share of the map where the footprint's centre may stand (in the largest region) below which the world is
     drawn again: random starts and goals must find free ground in a few tries."""
+    movers: MoversConfig = field(default_factory=MoversConfig)
+    """Moving obstacles of every episode (the scenario's ``movers:`` section, :mod:`drl_nav.sim.movers`); none by
+    default."""
 
     def validate(self, family: str, robot_radius: float) -> None:
         """Raise :class:`FamilyConfigError` for parameters no world can satisfy (subclasses add theirs)."""
@@ -218,11 +222,11 @@ def world_name(family: str, seed: int) -> str:
 
 
 def make_scenario(config: FamilyConfig, width: float, height: float, boxes: BoxesConfig = None) -> Scenario:
-    """Random start and goal over the whole map, the family's goal distance and step limit."""
+    """Random start and goal over the whole map, the family's goal distance, step limit and movers."""
     min_goal = max(config.min_goal_distance, config.goal_distance_fraction * min(width, height))
     return Scenario(min_goal_distance=round(min_goal, 2),
                     max_steps=int(math.ceil(config.steps_per_m * (width + height))),
-                    boxes=boxes or BoxesConfig())
+                    boxes=boxes or BoxesConfig(), movers=config.movers)
 
 
 class Drawing(NamedTuple):
