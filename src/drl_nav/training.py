@@ -7,9 +7,8 @@ from typing import Any, Dict, Optional
 
 from .agents.config import AgentConfig, TrainerConfig
 from .agents.trainer import TrainResult, train
-from .config import build_config, config_to_dict
+from .config import ConfigError, UserError, build_config, config_to_dict, read_yaml_mapping
 from .env import NavEnv
-from .sim.occupancy import read_yaml
 
 CONFIG_SECTIONS = ("agent", "trainer", "env", "worlds")
 
@@ -39,7 +38,7 @@ RUN_FILES = ("log.csv", "config.yaml", os.path.join("checkpoints", "last.pt"), o
 """Files whose presence marks a directory as holding a training run."""
 
 
-class RunExistsError(ValueError):
+class RunExistsError(UserError, ValueError):
     """``train --out DIR`` on a directory that already holds a run, without ``--resume`` or ``--overwrite``."""
 
 
@@ -60,10 +59,10 @@ def load_recipe(config_path: Optional[str]) -> Dict[str, Dict[str, Any]]:
     """Sections of a recipe YAML (``agent:``, ``trainer:``, ``env:``); unknown sections are an error."""
     if not config_path:
         return {}
-    data = read_yaml(config_path)
+    data = read_yaml_mapping(config_path, kind="config file")
     for key in data:
         if key not in CONFIG_SECTIONS:
-            raise ValueError("%s: unknown section '%s'; valid sections: %s"
+            raise ConfigError("%s: unknown section '%s'; valid sections: %s"
                              % (config_path, key, ", ".join(CONFIG_SECTIONS)))
     return data
 

@@ -135,8 +135,11 @@ def test_random_resets_are_valid_reachable_and_seeded(tmp_path):
 
 
 def test_unreachable_goal_fails_with_the_world_name(tmp_path):
-    # The goal is inside the block: never free, so every draw fails.
-    world = make_world(tmp_path, "  start: [1.0, 2.5, 0.0]\n  goal: [3.2, 2.5]")
+    # A fixed goal inside the block is refused when the world loads, naming the key.
+    with pytest.raises(WorldFileError, match=r"room.yaml: key 'scenario.goal': \(3.2, 2.5\) is inside a wall"):
+        make_world(tmp_path, "  start: [1.0, 2.5, 0.0]\n  goal: [3.2, 2.5]")
+    # Random goals drawn inside the block: never free, so every draw fails.
+    world = make_world(tmp_path, "  start: [1.0, 2.5, 0.0]\n  goal_region: [3.1, 2.1, 3.4, 2.9]")
     config = replace_config(SimConfig(), max_reset_tries=5)
     with pytest.raises(ResetError, match="room"):
         Simulator(world, config).reset(0)

@@ -8,18 +8,19 @@ from __future__ import annotations
 import glob
 import os
 import tempfile
-from typing import Any, Dict, Iterable, List
+from typing import Any, Dict, Iterable, List, Optional
 
 import numpy as np
 import torch
 
 from drl_nav.agents.runlog import umask_file_mode
+from drl_nav.config import UserError
 
 FORMAT = "drl_nav.agents/1"
 """Value of the ``format`` key written into every checkpoint."""
 
 
-class CheckpointError(RuntimeError):
+class CheckpointError(UserError, RuntimeError):
     """A checkpoint is missing, unreadable, or does not match what was asked for; the message names the file."""
 
 
@@ -84,4 +85,33 @@ def load_checkpoint(path: str) -> Dict[str, Any]:
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
         raise CheckpointError("checkpoint %s: expected format '%s', found %r" % (path, FORMAT, found))
+    bad = first_non_finite(payload.get("learner"), "learner")
+    if bad is not None:
+        raise CheckpointError("checkpoint %s: its weights are not finite (NaN or inf in %s); the run that wrote it "
+                              "diverged, so it cannot act or resume" % (path, bad))
     return payload
+
+
+def first_non_finite(value: Any, name: str) -> Optional[str]:
+    """The dotted name of the first floating-point tensor or array in ``value`` holding a NaN or an inf, or None."""
+    if isinstance(value, torch.Tensor):  # through numpy: torch's thread pool makes this 100 times slower
+        array = value.detach().cpu()
+        array = array.float() if array.dtype == torch.bfloat16 else array  # numpy has no bfloat16
+        finite = not value.is_floating_point() or bool(np.isfinite(array.numpy()).all())
+        return None if finite else name
+    if isinstance(value, np.ndarray):
+        finite = not np.issubdtype(value.dtype, np.floating) or bool(np.isfinite(value).all())
+        return None if finite else name
+    if isinstance(value, float):
+        return None if np.isfinite(value) else name
+    if isinstance(value, dict):
+        for key, item in value.items():
+            found = first_non_finite(item, "%s.%s" % (name, key))
+            if found is not None:
+                return found
+    if isinstance(value, (list, tuple)):
+        for index, item in enumerate(value):
+            found = first_non_finite(item, "%s[%d]" % (name, index))
+            if found is not None:
+                return found
+    return None

@@ -16,12 +16,15 @@ space nobody has mapped.
 """
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from typing import Any, Dict, Tuple
 
 import cv2
 import numpy as np
+
+from ..config import ConfigError, read_yaml_mapping
 
 MAP_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
 
@@ -30,7 +33,7 @@ OCCUPIED = 100
 UNKNOWN = -1
 
 
-class WorldFileError(ValueError):
+class WorldFileError(ConfigError):
     """A world file is missing or malformed; the message names the file and the key."""
 
 
@@ -98,19 +101,11 @@ def occupancy_from_image(
 
 
 def read_yaml(path: str) -> Dict[str, Any]:
-    """Parse a YAML file into a dict, with errors that name the file."""
-    import yaml
-
-    if not os.path.isfile(path):
-        raise WorldFileError("%s: world file not found" % path)
+    """Parse a world YAML file into a dict, with errors that name the file ("world file not found: PATH")."""
     try:
-        with open(path) as handle:
-            data = yaml.safe_load(handle)
-    except yaml.YAMLError as exc:
-        raise WorldFileError("%s: not valid YAML: %s" % (path, exc)) from exc
-    if not isinstance(data, dict):
-        raise WorldFileError("%s: expected a mapping at the top level" % path)
-    return data
+        return read_yaml_mapping(path, kind="world file")
+    except ConfigError as exc:
+        raise WorldFileError(str(exc)) from exc
 
 
 def load_map(path: str, data: Dict[str, Any] = None) -> OccupancyGrid:
@@ -120,27 +115,51 @@ def load_map(path: str, data: Dict[str, Any] = None) -> OccupancyGrid:
     for key in ("image", "resolution", "origin"):
         if key not in data:
             raise WorldFileError("%s: missing required key '%s'" % (path, key))
-    image_path = data["image"]
-    if not os.path.isabs(image_path):
-        image_path = os.path.join(os.path.dirname(os.path.abspath(path)), image_path)
+    image = data["image"]
+    if not isinstance(image, str) or not image:
+        raise WorldFileError("%s: key 'image': expected an image file name, got %r" % (path, image))
+    resolution = _map_number(path, data, "resolution")
+    if resolution <= 0:
+        raise WorldFileError("%s: key 'resolution': expected a positive number (m per cell), got %r"
+                             % (path, data["resolution"]))
+    origin_value = data["origin"]
+    if not isinstance(origin_value, (list, tuple)) or len(origin_value) != 3:
+        raise WorldFileError("%s: key 'origin': expected [x, y, yaw] (m, m, rad), got %r" % (path, origin_value))
+    origin = tuple(_finite(path, "origin[%d]" % i, v) for i, v in enumerate(origin_value))
+    if abs(origin[2]) > 1e-9:
+        raise WorldFileError("%s: key 'origin': expected yaw 0 (rotated maps are not supported), got %r"
+                             % (path, origin_value[2]))
+    negate_value = data.get("negate", 0)
+    if negate_value not in (0, 1):  # True and False compare equal to 1 and 0
+        raise WorldFileError("%s: key 'negate': expected 0 or 1, got %r" % (path, negate_value))
+    negate = bool(negate_value)
+    occupied = _map_number(path, data, "occupied_thresh", 0.65)
+    free = _map_number(path, data, "free_thresh", 0.196)
+    if not 0.0 <= free <= occupied <= 1.0:
+        raise WorldFileError("%s: keys 'free_thresh' and 'occupied_thresh': expected 0 <= free_thresh <= "
+                             "occupied_thresh <= 1, got %r and %r" % (path, free, occupied))
+    mode = data.get("mode", "trinary")
+    if mode != "trinary":
+        raise WorldFileError("%s: key 'mode': expected trinary (the simulator reads maps in map_server's trinary "
+                             "mode), got %r" % (path, mode))
+    image_path = image if os.path.isabs(image) else os.path.join(os.path.dirname(os.path.abspath(path)), image)
     pixels = cv2.imread(image_path, cv2.IMREAD_UNCHANGED)
     if pixels is None:
-        raise WorldFileError("%s: key 'image': cannot read image '%s'" % (path, data["image"]))
+        raise WorldFileError("%s: key 'image': cannot read image '%s'" % (path, image))
     if pixels.ndim == 3 and pixels.shape[2] == 4:  # map_server ignores alpha in trinary mode
         pixels = pixels[:, :, :3]
     if pixels.dtype != np.uint8:
         raise WorldFileError("%s: key 'image': expected an 8-bit image, got %s" % (path, pixels.dtype))
-    try:
-        resolution = float(data["resolution"])
-        origin = tuple(float(v) for v in data["origin"])
-        negate = bool(int(data.get("negate", 0)))
-        occupied = float(data.get("occupied_thresh", 0.65))
-        free = float(data.get("free_thresh", 0.196))
-    except (TypeError, ValueError) as exc:
-        raise WorldFileError("%s: malformed map key: %s" % (path, exc)) from exc
-    if len(origin) != 3:
-        raise WorldFileError("%s: key 'origin' must be [x, y, yaw]" % path)
-    if resolution <= 0:
-        raise WorldFileError("%s: key 'resolution' must be positive" % path)
     values = occupancy_from_image(pixels, negate, occupied, free)
     return OccupancyGrid(values[::-1].copy(), resolution, origin)  # flip: row 0 = lowest y
+
+
+def _map_number(path: str, data: Dict[str, Any], key: str, default: float = None) -> float:
+    """``data[key]`` (or ``default``) as a finite float; :class:`WorldFileError` names the file and key."""
+    return _finite(path, key, data.get(key, default))
+
+
+def _finite(path: str, key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+        raise WorldFileError("%s: key '%s': expected a finite number, got %r" % (path, key, value))
+    return float(value)

@@ -8,11 +8,14 @@ a scale bar under the map (see :func:`layout_for`).
 from __future__ import annotations
 
 import math
+import numbers
+import os
 from typing import NamedTuple, Optional, Sequence, Tuple
 
 import cv2
 import numpy as np
 
+from ..config import ConfigError
 from .config import SimConfig
 from .occupancy import UNKNOWN
 from .simulator import Simulator
@@ -161,14 +164,22 @@ def save_world_png(world_name_or_path: str, out_path: str, seed: int = 0, config
                    scale: Optional[float] = None) -> str:
     """Load a world, reset it with ``seed``, take one scan and write the picture to ``out_path`` (PNG).
 
-    Returns ``out_path``.
+    Returns ``out_path``.  A negative or non-integer ``seed``, or an ``out_path`` that is not a ``.png`` in an
+    existing folder, raises :class:`drl_nav.config.ConfigError` before anything is drawn.
     """
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ConfigError("seed: expected an integer >= 0 (numpy seeds are non-negative), got %r" % (seed,))
+    folder = os.path.dirname(os.path.abspath(out_path))
+    if not out_path.lower().endswith(".png"):
+        raise ConfigError("out: expected a .png file name, got '%s'" % out_path)
+    if not os.path.isdir(folder):
+        raise ConfigError("out: folder %s does not exist" % folder)
     world = World.load(world_name_or_path)
     sim = Simulator(world, config or SimConfig(), np.random.default_rng(seed))
     sim.reset(seed)
     image = render_world(sim, scan=sim.scan(), scale=scale)
     if not cv2.imwrite(out_path, image):
-        raise OSError("cannot write image '%s'" % out_path)
+        raise ConfigError("out: cannot write image '%s'" % out_path)
     return out_path
 
 

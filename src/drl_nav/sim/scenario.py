@@ -32,6 +32,11 @@ class BoxesConfig:
             raise ValueError("boxes.count must be >= 0")
         if not 0.0 < self.size_range[0] <= self.size_range[1]:
             raise ValueError("boxes.size_range must be [min, max] with 0 < min <= max")
+        if self.clearance < 0.0:
+            raise ValueError("boxes.clearance must be >= 0")
+        region = self.region
+        if region is not None and (region[0] >= region[2] or region[1] >= region[3]):
+            raise ValueError("boxes.region must be [xmin, ymin, xmax, ymax] with min < max")
 
 
 @dataclass(frozen=True)
@@ -65,3 +70,5 @@ class Scenario:
             raise ValueError("goal must be [x, y]")
         if self.max_steps < 1:
             raise ValueError("max_steps must be >= 1")
+        if self.min_goal_distance < 0.0:
+            raise ValueError("min_goal_distance must be >= 0")

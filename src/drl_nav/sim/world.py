@@ -65,10 +65,56 @@ class World:
                     % (path, key, suggest_key(key, list(WORLD_KEYS)), ", ".join(WORLD_KEYS))
                 )
         grid = load_map(path, data)
+        section = data.get("scenario")
+        if section is not None and not isinstance(section, dict):
+            raise WorldFileError("%s: key 'scenario': expected a mapping of scenario keys, got %r" % (path, section))
         try:
-            scenario = build_config(Scenario, data.get("scenario") or {}, source="%s: scenario" % path)
+            scenario = build_config(Scenario, section or {}, source=path, key_prefix="scenario.")
         except ConfigError as exc:
             raise WorldFileError(str(exc)) from exc
-        name = str(data.get("name") or os.path.splitext(os.path.basename(path))[0])
+        check_scenario_fits_map(path, scenario, grid)
+        for key in ("name", "description"):
+            if key in data and not isinstance(data[key], str):
+                raise WorldFileError("%s: key '%s': expected a string, got %r" % (path, key, data[key]))
+        name = data.get("name") or os.path.splitext(os.path.basename(path))[0]
         map_yaml = {key: data[key] for key in MAP_KEYS if key in data}
         return cls(name=name, path=path, grid=grid, scenario=scenario, map_yaml=map_yaml)
+
+
+MAX_BOX_COVER = 0.5
+"""Largest share of the box region that ``boxes.count`` boxes of the smallest size may cover together."""
+
+
+def check_scenario_fits_map(path: str, scenario: Scenario, grid: OccupancyGrid) -> None:
+    """Raise :class:`WorldFileError`, naming the key, where the scenario cannot fit the map: a fixed start or
+    goal outside the map or inside a wall (an occupied or unknown cell), a region that misses the map, or
+    more boxes than the box region holds."""
+    width_m, height_m = grid.size_m
+    x0, y0 = grid.origin[0], grid.origin[1]
+    bounds = (x0, y0, x0 + width_m, y0 + height_m)
+    for key, point in (("start", scenario.start), ("goal", scenario.goal)):
+        if point is None:
+            continue
+        x, y = point[0], point[1]
+        if not (bounds[0] < x < bounds[2] and bounds[1] < y < bounds[3]):
+            raise WorldFileError("%s: key 'scenario.%s': (%g, %g) is outside the map (x %g..%g m, y %g..%g m)"
+                                 % (path, key, x, y, bounds[0], bounds[2], bounds[1], bounds[3]))
+        if grid.blocked[grid.world_to_cell(x, y)]:
+            raise WorldFileError("%s: key 'scenario.%s': (%g, %g) is inside a wall (an occupied or unknown cell "
+                                 "of the map)" % (path, key, x, y))
+    for key, region in (("spawn_region", scenario.spawn_region), ("goal_region", scenario.goal_region),
+                        ("boxes.region", scenario.boxes.region)):
+        if region is not None and not (region[0] < bounds[2] and region[2] > bounds[0]
+                                       and region[1] < bounds[3] and region[3] > bounds[1]):
+            raise WorldFileError("%s: key 'scenario.%s': %s lies outside the map (x %g..%g m, y %g..%g m)"
+                                 % (path, key, list(region), bounds[0], bounds[2], bounds[1], bounds[3]))
+    box_region = scenario.boxes.region or bounds
+    area = (min(box_region[2], bounds[2]) - max(box_region[0], bounds[0])) * (
+        min(box_region[3], bounds[3]) - max(box_region[1], bounds[1]))
+    smallest = scenario.boxes.size_range[0] ** 2
+    if scenario.boxes.count * smallest > MAX_BOX_COVER * area:
+        limit = int(MAX_BOX_COVER * area / smallest)
+        raise WorldFileError("%s: key 'scenario.boxes.count': expected at most %d boxes of %g m in a %g m^2 box "
+                             "region (they may cover at most %d %% of it), got %d"
+                             % (path, limit, scenario.boxes.size_range[0], area, 100 * MAX_BOX_COVER,
+                                scenario.boxes.count))
