@@ -3,8 +3,37 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
-from typing import List, Optional
+from typing import Callable, List, Optional
+
+DEBUG_ENV = "DRL_NAV_DEBUG"
+"""Set to 1 for the traceback of every error, as ``--debug`` does."""
+
+
+def _number(kind: Callable, minimum: float, inclusive: bool = True) -> Callable[[str], object]:
+    """An argparse ``type``: ``kind`` (int or float) of at least (or, not inclusive, above) ``minimum``."""
+    bound = "%s %g" % (">=" if inclusive else ">", minimum)
+    name = "an integer" if kind is int else "a number"
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError("expected %s %s, got '%s'" % (name, bound, text)) from None
+        if not math.isfinite(value) or value < minimum or (not inclusive and value == minimum):
+            raise argparse.ArgumentTypeError("expected %s %s, got '%s'" % (name, bound, text))
+        return value
+
+    parse.__name__ = kind.__name__  # argparse names the type in its messages
+    return parse
+
+
+non_negative_int = _number(int, 0)
+positive_int = _number(int, 1)
+non_negative_float = _number(float, 0.0)
+positive_float = _number(float, 0.0, inclusive=False)
 
 
 def _print_figures(figures: dict, as_json: bool, title: str) -> None:
@@ -56,6 +85,18 @@ def cmd_bench_sim(args: argparse.Namespace) -> int:
     figures = bench_sim(beams=args.beams, seconds=args.seconds)
     _print_figures(figures, args.json, "simulator, %d beams, one fresh scan per tick:" % args.beams)
     return 0
+
+
+def cmd_bench_resets(args: argparse.Namespace) -> int:
+    from .sim.reset_bench import bench_resets, format_reset_figures
+
+    worlds = [w for w in args.world.split(",") if w] if args.world else None
+    figures = bench_resets(worlds, resets=args.resets, first_seed=args.seed)
+    if args.json:
+        print(json.dumps([row.as_dict() for row in figures], indent=2))
+    else:
+        print(format_reset_figures(figures))
+    return 1 if any(row.failures for row in figures) else 0
 
 
 def cmd_bench_ros(args: argparse.Namespace) -> int:
@@ -141,10 +182,18 @@ def cmd_demo(args: argparse.Namespace) -> int:
     models = shipped_models()
     print("\n== 2. The paper's test protocol: %s and the DWA baseline ==" % (
         ", ".join(os.path.basename(m) for m in models) or "no shipped models yet"))
-    evaluate(models + ["dwa"], worlds="test1,test2,test3", record_bags=True, out=os.path.join(out, "eval"),
-             progress=False, noise_sweep_episodes=args.noise_sweep, jobs=args.jobs)
-    print("\nDemo output (report.md, figures, rosbags): %s" % out)
+    evaluate(models + ["dwa"], worlds="test1,test2,test3", record_bags=args.bags != 0, out=os.path.join(out, "eval"),
+             progress=False, noise_sweep_episodes=args.noise_sweep, jobs=args.jobs,
+             bag_episodes=None if args.bags < 0 else args.bags)
+    bags = [os.path.join(d, f) for d, _, files in os.walk(out) for f in files if f.endswith(".bag")]
+    size = sum(os.path.getsize(b) for b in bags) + sum(
+        os.path.getsize(os.path.join(d, f)) for d, _, files in os.walk(out) for f in files if not f.endswith(".bag"))
+    print("\nDemo output (report.md, figures, %d rosbags; %.0f MB in all): %s" % (len(bags), size / 1e6, out))
     return 0
+
+
+DEMO_BAG_EPISODES = 2
+"""``demo --bags``: rosbags of the first 2 episodes of each agent and world (24 bags, not some 570)."""
 
 
 JOBS_HELP = "worker processes for the in-process test episodes (default 0: one per CPU core)"
@@ -155,6 +204,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m drl_nav",
         description="Train and compare deep-RL navigation agents (TD3, GRU-TD3, GRU-Attention TD3).",
     )
+    parser.add_argument("--debug", action="store_true",
+                        help="print the traceback of any error (also accepted after the command; or %s=1)" % DEBUG_ENV)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -163,7 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
     render = worlds.add_parser("render", help="draw a world's map, start, goal and one scan into a PNG")
     render.add_argument("world", help="a shipped world (train, test1, test2, test3) or a world YAML path")
     render.add_argument("--out", required=True, help="PNG file to write")
-    render.add_argument("--seed", type=int, default=0, help="reset seed (start, goal, boxes)")
+    render.add_argument("--seed", type=non_negative_int, default=0, help="reset seed (start, goal, boxes)")
     render.set_defaults(func=cmd_worlds_render)
     gen = worlds.add_parser("generate", help="draw a world of a family (office, corridors, maze, pillars, open)")
     gen.add_argument("--family", required=True, help="office, corridors, maze, pillars or open")
@@ -197,22 +248,29 @@ def build_parser() -> argparse.ArgumentParser:
     bench.required = True
     sim = bench.add_parser("sim", help="simulator ticks per second with a fresh scan per tick")
     sim.add_argument("--beams", type=int, default=180, help="laser beams (default 180)")
-    sim.add_argument("--seconds", type=float, default=3.0, help="measuring time, s")
+    sim.add_argument("--seconds", type=positive_float, default=3.0, help="measuring time, s")
     sim.add_argument("--json", action="store_true", help="print JSON")
     sim.set_defaults(func=cmd_bench_sim)
     tr = bench.add_parser("train", help="gradient updates/s and actor inference latency per agent")
-    tr.add_argument("--seconds", type=float, default=3.0, help="measuring time per learner, s")
+    tr.add_argument("--seconds", type=positive_float, default=3.0, help="measuring time per learner, s")
     tr.add_argument("--json", action="store_true", help="print JSON")
     tr.set_defaults(func=cmd_bench_train)
     ros = bench.add_parser("ros", help="control steps per second through a real roscore (lockstep)")
-    ros.add_argument("--steps", type=int, default=2000, help="control steps to run (default 2000)")
+    ros.add_argument("--steps", type=positive_int, default=2000, help="control steps to run (default 2000)")
     ros.add_argument("--world", default="train", help="world (default train)")
     ros.add_argument("--json", action="store_true", help="print JSON")
     ros.set_defaults(func=cmd_bench_ros)
+    resets = bench.add_parser("resets", help="reset every world many times; count the resets that fail (exit 1 if any)")
+    resets.add_argument("--resets", type=positive_int, default=10000, help="resets per world (default 10000)")
+    resets.add_argument("--world", default=None, help="comma-separated worlds (default: every shipped world)")
+    resets.add_argument("--seed", type=non_negative_int, default=5000000, help="seed of the first reset")
+    resets.add_argument("--json", action="store_true", help="print JSON")
+    resets.set_defaults(func=cmd_bench_resets)
     train = sub.add_parser("train", help="train an agent in-process on NavEnv")
     train.add_argument("--agent", required=True, choices=("td3", "gru_td3", "gru_attention_td3"))
     train.add_argument("--world", default="train", help="training world (default: train)")
-    train.add_argument("--seed", type=int, default=0, help="run seed (networks, exploration, replay, episodes)")
+    train.add_argument("--seed", type=non_negative_int, default=0,
+                       help="run seed (networks, exploration, replay, episodes)")
     train.add_argument("--epochs", type=int, default=None, help="epochs (default: the recipe's)")
     train.add_argument("--epoch-steps", type=int, default=None, help="env steps per epoch (default: the recipe's)")
     train.add_argument("--out", required=True, help="run directory: log.csv, config.yaml, checkpoints/")
@@ -227,17 +285,19 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--model", action="append", required=True,
                     help="a model directory (models/td3, a train --out DIR), a checkpoint .pt, or 'dwa'; repeatable")
     ev.add_argument("--world", default="test1,test2,test3", help="comma-separated worlds or world YAML paths")
-    ev.add_argument("--episodes", type=int, default=None, help="episodes per world (default: the protocol's)")
-    ev.add_argument("--seed", type=int, default=20000, help="reset seed of episode 0 (default 20000)")
-    ev.add_argument("--noise-std", type=float, default=None, help="laser range noise sigma for every episode, m")
-    ev.add_argument("--dropout", type=float, default=None, help="laser dropout probability for every episode")
+    ev.add_argument("--episodes", type=positive_int, default=None, help="episodes per world (default: the protocol's)")
+    ev.add_argument("--seed", type=non_negative_int, default=20000, help="reset seed of episode 0 (default 20000)")
+    ev.add_argument("--noise-std", type=non_negative_float, default=None,
+                    help="laser range noise sigma for every episode, m")
+    ev.add_argument("--dropout", type=non_negative_float, default=None,
+                    help="laser dropout probability for every episode")
     ev.add_argument("--record-bags", action="store_true", help="write OUT/bags/<agent>/<world>/episode_XXX.bag")
     ev.add_argument("--ros", action="store_true",
                     help="play the learned agents' episodes through the real nodes (a private roscore, test.launch "
                          "in lockstep) instead of in-process; DWA still runs in-process")
-    ev.add_argument("--noise-sweep", type=int, default=0, metavar="N",
+    ev.add_argument("--noise-sweep", type=non_negative_int, default=0, metavar="N",
                     help="also run the noise study with N episodes per setting")
-    ev.add_argument("--jobs", type=int, default=0, help=JOBS_HELP)
+    ev.add_argument("--jobs", type=non_negative_int, default=0, help=JOBS_HELP)
     ev.add_argument("--no-baseline", action="store_true", help="leave out the DWA baseline row")
     ev.add_argument("--no-progress", action="store_true", help="no progress output")
     ev.add_argument("--suite", default=None,
@@ -259,24 +319,62 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--world", default="test1,test2,test3", help="evaluation worlds")
     ex.add_argument("--epochs", type=int, default=None, help="epochs per run (default: the recipe's)")
     ex.add_argument("--epoch-steps", type=int, default=None, help="env steps per epoch (default: the recipe's)")
-    ex.add_argument("--episodes", type=int, default=None, help="evaluation episodes per world (default: protocol)")
+    ex.add_argument("--episodes", type=positive_int, default=None,
+                    help="evaluation episodes per world (default: protocol)")
     ex.add_argument("--config", default=None, help="recipe YAML, as for train")
-    ex.add_argument("--jobs", type=int, default=0, help=JOBS_HELP)
+    ex.add_argument("--jobs", type=non_negative_int, default=0, help=JOBS_HELP)
     ex.add_argument("--out", required=True, help="experiment directory (runs resume if present)")
     ex.set_defaults(func=cmd_experiment)
 
     demo = sub.add_parser("demo", help="the most complete thing drl_nav does so far, over real ROS")
     demo.add_argument("--out", default="demo_output", help="output directory (default: demo_output)")
     demo.add_argument("--world", default="train", help="world to run (default: train)")
-    demo.add_argument("--seconds", type=float, default=4.0, help="wall seconds to drive (default: 4)")
-    demo.add_argument("--noise-sweep", type=int, default=20, metavar="N",
+    demo.add_argument("--seconds", type=positive_float, default=4.0, help="wall seconds to drive (default: 4)")
+    demo.add_argument("--bags", type=int, default=DEMO_BAG_EPISODES, metavar="N",
+                      help="rosbags of the first N test episodes of each agent and world (default %d; -1: every "
+                           "episode, some 350 MB)" % DEMO_BAG_EPISODES)
+    demo.add_argument("--noise-sweep", type=non_negative_int, default=20, metavar="N",
                       help="the noise study with N test1 episodes per setting (default 20; 0: off)")
-    demo.add_argument("--jobs", type=int, default=0, help=JOBS_HELP)
+    demo.add_argument("--jobs", type=non_negative_int, default=0, help=JOBS_HELP)
     demo.set_defaults(func=cmd_demo)
     return parser
 
 
+def is_user_error(error: BaseException) -> bool:
+    """Whether ``error`` is about what the user gave (a file, a key, a value), not a bug in drl_nav."""
+    from .config import UserError
+
+    user_os_errors = (FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError, PermissionError)
+    return isinstance(error, (UserError,) + user_os_errors)
+
+
+def error_line(error: BaseException) -> str:
+    """The one line that :func:`main` prints for a user error."""
+    if isinstance(error, OSError) and error.filename is not None and error.strerror:
+        return "%s: %s" % (error.filename, error.strerror)
+    return " ".join(str(error).split()) or type(error).__name__
+
+
 def main(argv: Optional[List[str]] = None) -> None:
+    """Run one command; a user error prints one line (``python -m drl_nav: error: ...``) and exits 1, with the
+    traceback only under ``--debug`` (anywhere on the line) or ``DRL_NAV_DEBUG=1``; a bug shows its traceback."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    head = argv[:argv.index("--")] if "--" in argv else argv
+    debug = "--debug" in head or os.environ.get(DEBUG_ENV) == "1"
+    if "--debug" in head:
+        argv.remove("--debug")
     parser = build_parser()
     args = parser.parse_args(argv)
-    sys.exit(args.func(args))
+    try:
+        code = args.func(args)
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        print("%s: interrupted" % parser.prog, file=sys.stderr)
+        code = 130
+    except Exception as error:
+        if debug or not is_user_error(error):
+            raise
+        print("%s: error: %s" % (parser.prog, error_line(error)), file=sys.stderr)
+        code = 1
+    sys.exit(code)

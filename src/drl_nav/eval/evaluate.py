@@ -7,18 +7,20 @@
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 import os
 import sys
-from typing import Dict, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Union
 
-from ..config import config_to_dict
+from ..config import ConfigError, config_to_dict
 from ..sim.world import World
 from .dwa import DWAConfig
 from .figures import make_figures
 from .metrics import Metrics, collect_metrics
 from .noise import sweep_agents, write_noise_outputs
 from .parallel import EpisodePlayer, play_plans, resolve_jobs
-from .policies import DWA_SPEC, EvaluatedAgent, load_agents
+from .policies import DWA_SPEC, EvaluatedAgent, load_agents, numerics_description, pin_eval_numerics
 from .protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
 from .records import EpisodeRecord
 from .report import (
@@ -59,6 +61,7 @@ def evaluate(
     torch_threads: Optional[int] = 1,
     ros: bool = False,
     jobs: Optional[int] = 1,
+    bag_episodes: Optional[int] = None,
 ) -> Metrics:
     """Evaluate ``models`` (model directories, checkpoints, or 'dwa') in ``worlds``; return the metrics.
 
@@ -68,22 +71,24 @@ def evaluate(
     flags: ``baseline`` adds the DWA planner when it is not among the models; ``noise_sweep_episodes``
     > 0 also runs the noise sweep on the first random world (else the first world) with that many
     episodes per setting; ``max_steps`` overrides the worlds' step limits (for quick runs); torch runs
-    on ``torch_threads`` threads (small networks are fastest on one); ``ros`` plays the learned agents'
-    episodes through the real nodes (:mod:`drl_nav.ros.ros_eval`; DWA has no node and runs in-process).
+    on ``torch_threads`` threads (small networks are fastest on one), with denormals kept (not flushed), in
+    this process and every worker, so that the records do not depend on ``jobs`` or on what the process ran
+    before; ``ros`` plays the learned agents' episodes through the real nodes (:mod:`drl_nav.ros.ros_eval`;
+    DWA has no node and runs in-process); ``bag_episodes`` records bags of the first that many episodes of
+    each agent and world only (None: all of them).
 
     Writes ``metrics.json`` ({agent: {world: {...}}}), ``metrics.csv``, ``episodes.csv``,
     ``trajectories.json``, ``run.json`` (the settings), the figures and ``report.md`` into ``out``,
     and prints the main table when ``print_table``.
     """
     protocol = protocol or ProtocolConfig()
+    _check_arguments(seed, episodes, noise_std, dropout, bag_episodes)
     specs = list(models) + ([DWA_SPEC] if baseline and DWA_SPEC not in models else [])
     if not specs:
-        raise ValueError("nothing to evaluate: give at least one model (or 'dwa')")
+        raise ConfigError("nothing to evaluate: give at least one model (or 'dwa')")
     agents = load_agents(specs, dwa_config=dwa_config)
-    if torch_threads is not None and any(a.kind != DWA_SPEC for a in agents):
-        import torch
-
-        torch.set_num_threads(int(torch_threads))
+    if any(a.kind != DWA_SPEC for a in agents):
+        pin_eval_numerics(torch_threads)
     loaded = _load_worlds(split_worlds(worlds))
     os.makedirs(out, exist_ok=True)
 
@@ -95,7 +100,8 @@ def evaluate(
     groups = [(name, index) for name in loaded for index in range(len(agents))]
     in_process = [(name, index) for name, index in groups if not (ros and agents[index].kind != DWA_SPEC)]
     played = dict(zip(in_process, play_plans([(index, loaded[name].path, plans[name]) for name, index in in_process],
-                                             player, specs, jobs, dwa_config, torch_threads, bag_dir)))
+                                             player, specs, jobs, dwa_config, torch_threads, bag_dir,
+                                             bag_episodes=bag_episodes)))
     records: List[EpisodeRecord] = []
     session = None
     if ros:
@@ -144,11 +150,29 @@ def _load_worlds(names: Sequence[str]) -> Dict[str, World]:
     for name in names:
         world = World.load(name)
         if world.name in loaded and loaded[world.name].path != world.path:
-            raise ValueError("two worlds are named '%s' (%s, %s)" % (world.name, loaded[world.name].path, world.path))
+            raise ConfigError("two worlds are named '%s' (%s, %s)" % (world.name, loaded[world.name].path, world.path))
         loaded[world.name] = world
     if not loaded:
-        raise ValueError("no worlds given")
+        raise ConfigError("no worlds given")
     return loaded
+
+
+def _check_arguments(seed: int, episodes: Optional[int], noise_std: Optional[float], dropout: Optional[float],
+                     bag_episodes: Optional[int]) -> None:
+    """:class:`ConfigError` for a value no episode could run with (before any model or world is loaded)."""
+    def is_int(value: Any) -> bool:
+        return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+    if not is_int(seed) or seed < 0:
+        raise ConfigError("seed: expected an integer >= 0 (numpy seeds are non-negative), got %r" % (seed,))
+    if episodes is not None and (not is_int(episodes) or episodes < 1):
+        raise ConfigError("episodes: expected an integer >= 1, got %r" % (episodes,))
+    if bag_episodes is not None and (not is_int(bag_episodes) or bag_episodes < 0):
+        raise ConfigError("bag_episodes: expected an integer >= 0 or None (all), got %r" % (bag_episodes,))
+    if noise_std is not None and not (math.isfinite(noise_std) and noise_std >= 0.0):
+        raise ConfigError("noise_std: expected a finite number >= 0 (m), got %r" % (noise_std,))
+    if dropout is not None and not 0.0 <= dropout <= 1.0:
+        raise ConfigError("dropout: expected a probability in [0, 1], got %r" % (dropout,))
 
 
 def _run_description(agents: Sequence[EvaluatedAgent], worlds: Dict[str, World], models: Sequence[str],
@@ -161,4 +185,5 @@ def _run_description(agents: Sequence[EvaluatedAgent], worlds: Dict[str, World],
         "episodes": episodes, "seed": seed, "noise_std": noise_std, "dropout": dropout, "record_bags": record_bags,
         "max_steps": max_steps, "protocol": dataclasses.asdict(protocol),
         "dwa": config_to_dict(dwa_config or DWAConfig()),
+        "numerics": numerics_description(),
     }

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..sim.world import World
-from .bags import bag_path
+from .bags import bag_path, remove_active_bags
 from .dwa import DWAConfig
 from .policies import DWA_SPEC, EvaluatedAgent, load_agents
 from .protocol import EpisodeSpec
@@ -125,6 +125,11 @@ def play_plans(plans: Sequence[Tuple[int, str, Sequence[EpisodeSpec]]], player: 
         chunks = split_plan(agent, world, plan, jobs, bag_dir)
         spans.append(range(len(tasks), len(tasks) + len(chunks)))
         tasks += chunks
-    played = play_tasks(tasks, player, models, jobs, dwa_config, torch_threads)
+    try:
+        played = play_tasks(tasks, player, models, jobs, dwa_config, torch_threads)
+    except BaseException:
+        if bag_dir is not None:
+            remove_active_bags(bag_dir)  # a worker stopped mid-episode (Ctrl-C, then the pool's SIGTERM)
+        raise
     return [[record for i in span for record in played[i]] for span in spans]
 

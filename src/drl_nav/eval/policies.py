@@ -99,6 +99,45 @@ def load_policy(spec: str, env_config: EnvConfig = None, dwa_config: DWAConfig =
     return LearnedPolicy.from_model_dir(spec)
 
 
+def pin_eval_numerics(torch_threads: Optional[int] = 1) -> None:
+    """Fix what torch computes with in an evaluating process: ``torch_threads`` threads (None: leave as is)
+    and denormals kept, as in a fresh process.  ``evaluate`` calls it in its own process and in every worker,
+    so an episode's record does not depend on ``--jobs`` or on a training run (which flushes denormals, see
+    :mod:`drl_nav.agents.cpu`) earlier in the same process."""
+    import torch
+
+    if torch_threads is not None:
+        torch.set_num_threads(int(torch_threads))
+    torch.set_flush_denormal(False)
+
+
+def numerics_description() -> Dict[str, Any]:
+    """What the float results of an evaluation depend on beyond its settings (run.json's ``numerics``): the
+    library versions, the CPU, the vector instructions torch uses and the ray caster in use.  Two runs that
+    agree here play bit-identical episodes; across CPUs, float32 rounding may differ (docs/reliability.md)."""
+    import platform
+    import sys
+
+    from ..sim._raycast_c import cast_function
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as handle:
+            cpu = next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    described: Dict[str, Any] = {"python": platform.python_version(), "numpy": np.__version__, "cpu": cpu,
+                                 "ray_caster": "c" if cast_function() is not None else "numpy"}
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        described["torch"] = torch.__version__
+        described["torch_threads"] = torch.get_num_threads()
+        capability = getattr(getattr(torch.backends, "cpu", None), "get_cpu_capability", None)
+        if capability is not None:
+            described["torch_cpu_capability"] = capability()
+    return described
+
+
 def agent_label(kind: str) -> str:
     """The paper's name for an agent type ('gru_attention_td3' -> 'GRU-Attention TD3')."""
     return AGENT_LABELS.get(kind, kind)

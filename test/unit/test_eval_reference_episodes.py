@@ -1,0 +1,56 @@
+"""The shipped models still play their recorded test episodes exactly (test/data/reference_episodes.json).
+
+Written by tools/record_reference_episodes.py.  The same episodes are played here as ``evaluate`` plays
+them, in this process and on two worker processes, and with torch on two threads: the records must match
+the recorded ones (steps and outcome exactly, return, path and final position to 1e-6).  If the recorded
+file's CPU differs from this one and only the float figures drift, see docs/reliability.md.
+"""
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+
+from drl_nav.eval.reference_episodes import REFERENCE_EPISODES, play_reference_episodes
+from ros_fixtures import REPO_ROOT
+
+REFERENCE = json.loads((REPO_ROOT / "test" / "data" / "reference_episodes.json").read_text())
+TOLERANCE = 1e-6
+
+
+def assert_matches_reference(played):
+    recorded = REFERENCE["episodes"]
+    assert [(e["model"], e["world"], e["seed"]) for e in played] == [
+        (e["model"], e["world"], e["seed"]) for e in recorded]
+    for now, then in zip(played, recorded):
+        where = "%(model)s %(world)s seed %(seed)d" % then
+        assert (now["outcome"], now["steps"]) == (then["outcome"], then["steps"]), where
+        for key in ("return", "path_length", "final_x", "final_y"):
+            assert now[key] == pytest.approx(then[key], abs=TOLERANCE), "%s: %s" % (where, key)
+
+
+def test_reference_file_covers_the_reference_episodes():
+    assert [(e["model"], e["world"], e["seed"]) for e in REFERENCE["episodes"]] == [
+        tuple(e) for e in REFERENCE_EPISODES]
+    assert {e["outcome"] for e in REFERENCE["episodes"]} == {"goal", "collision"}
+
+
+def test_shipped_models_replay_their_recorded_episodes():
+    assert_matches_reference(play_reference_episodes())
+
+
+def test_replay_does_not_depend_on_threads_or_denormal_flushing():
+    """A process that trained before (denormals flushed, more threads) evaluates exactly the same."""
+    threads = torch.get_num_threads()
+    torch.set_flush_denormal(True)
+    try:
+        assert_matches_reference(play_reference_episodes(torch_threads=2))
+    finally:
+        torch.set_flush_denormal(False)
+        torch.set_num_threads(threads)
+
+
+@pytest.mark.slow
+def test_replay_on_worker_processes_matches():
+    assert_matches_reference(play_reference_episodes(jobs=2))
