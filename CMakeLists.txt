@@ -53,6 +53,7 @@ catkin_install_python(
   nodes/world_node
   nodes/gazebo_env
   nodes/agent_node
+  nodes/bag_recorder
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 

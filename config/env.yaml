@@ -2,6 +2,7 @@
 # world, first_seed, episode_seeds and env/max_steps come from env.launch arguments.
 auto_reset: true            # call reset_world to start each episode (false on a real robot)
 max_episodes: 0             # stop resetting after this many finished episodes; 0 = never
+wait_for_agent: false       # hold the first reset until r1/agent_ready (test.launch, train.launch: true)
 use_contact: true           # pair the contact topic into each step (false: no contact sensor)
 sync_tolerance: 0.0         # s; 0 = scan and odom stamps must be equal (the simulator)
 control_period: 0.1         # s of stamp time between two states; 0 = every scan

@@ -5,7 +5,7 @@
 <launch>
   <arg name="world" default="train" doc="A shipped world (train, test1, test2, test3) or a path to a world YAML."/>
   <arg name="mode" default="lockstep" doc="lockstep: each r1/cmd_vel advances one control period; realtime: the world ticks on a timer."/>
-  <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as possible."/>
+  <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as the agent answers (lockstep)."/>
   <arg name="seed" default="0" doc="Seed of the first episode; later ones continue the world's RNG stream (as NavEnv(seed=seed) reset again and again)."/>
   <arg name="episode_seeds" default="[]" doc="YAML list of seeds of the first episodes, e.g. [3, 7, 11] (each as NavEnv.reset(seed=s)); [] = use seed."/>
   <arg name="max_episodes" default="0" doc="Stop resetting after this many finished episodes; 0 = never."/>
@@ -14,6 +14,7 @@
   <arg name="max_steps" default="0" doc="Episode step limit (agent actions); 0 = the world's scenario.max_steps."/>
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config."/>
   <arg name="required" default="false" doc="End the whole launch when the world node or gazebo_env exits."/>
+  <arg name="wait_for_agent" default="false" doc="Start the world paused and hold the first episode until the agent announces r1/agent_ready (agent_node does)."/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -26,20 +27,23 @@
     <arg name="dropout" value="$(arg dropout)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="required" value="$(arg required)"/>
+    <arg name="paused" value="$(arg wait_for_agent)"/>
   </include>
 
-  <node pkg="drl_nav" type="gazebo_env" name="gazebo_env" output="screen" required="$(arg required)">
+  <node pkg="drl_nav" type="gazebo_env" name="gazebo_env" output="screen" required="$(arg required)" clear_params="true">
     <rosparam command="load" file="$(find drl_nav)/config/env.yaml"/>
     <param name="world" value="$(arg world)"/>
     <!-- The world's own first episode is drawn before gazebo_env listens; its first reset draws it again. -->
     <param name="first_seed" value="$(arg seed)"/>
     <rosparam param="episode_seeds" subst_value="true">$(arg episode_seeds)</rosparam>
     <param name="max_episodes" value="$(arg max_episodes)"/>
+    <param name="wait_for_agent" value="$(arg wait_for_agent)"/>
     <param if="$(eval int(arg('max_steps')) > 0)" name="env/max_steps" value="$(arg max_steps)"/>
     <remap from="nav_state" to="r1/nav_state"/>
     <remap from="episode_result" to="r1/episode_result"/>
     <remap from="goal_marker" to="r1/goal_marker"/>
     <remap from="path" to="r1/path"/>
     <remap from="status_marker" to="r1/status_marker"/>
+    <remap from="agent_ready" to="r1/agent_ready"/>
   </node>
 </launch>

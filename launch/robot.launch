@@ -24,7 +24,7 @@
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <param if="$(arg urdf)" name="robot_description" textfile="$(find drl_nav)/urdf/p3dx.urdf"/>
 
-  <node pkg="drl_nav" type="gazebo_env" name="gazebo_env" output="screen" required="true">
+  <node pkg="drl_nav" type="gazebo_env" name="gazebo_env" output="screen" required="true" clear_params="true">
     <rosparam command="load" file="$(find drl_nav)/config/env.yaml"/>
     <param name="auto_reset" value="false"/>
     <param name="use_contact" value="false"/>
@@ -41,7 +41,7 @@
     <remap from="status_marker" to="r1/status_marker"/>
   </node>
 
-  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true">
+  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true" clear_params="true">
     <rosparam command="load" file="$(find drl_nav)/config/agent.yaml"/>
     <param name="mode" value="test"/>
     <param name="agent" value="$(arg agent)"/>

@@ -1,7 +1,9 @@
 <?xml version="1.0"?>
 <!-- Run a trained agent in a world: world node + gazebo_env + agent_node (test mode, no exploration noise).
-     Realtime by default, so a person can watch (rviz:=true). After `episodes` episodes the agent node ends
-     the launch. gazebo_env prints one line per episode ("gazebo_env: episode 3: goal after 212 steps,
+     Realtime by default, so a person can watch (rviz:=true). The world stays paused and no episode starts
+     until the agent has loaded its policy (r1/agent_ready). After `episodes` episodes the agent node ends
+     the launch, as Ctrl-C would (a "finished" line, exit status 0); `python -m drl_nav.ros.run_launch
+     test.launch ...` exits non-zero when a node fails. gazebo_env prints one line per episode ("gazebo_env: episode 3: goal after 212 steps,
      return ..."); every finished episode is also a drl_nav/EpisodeResult on r1/episode_result.
      Relative names throughout: include it inside <group ns="..."> to run several side by side
      (docs/ros_usage.md says what else they must not share: /clock, /tf). -->
@@ -11,7 +13,7 @@
   <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
   <arg name="episodes" default="10" doc="Episodes to run, then the launch ends; 0 = run until Ctrl-C."/>
   <arg name="mode" default="realtime" doc="realtime: the world ticks on a timer (watchable); lockstep: each command advances one control period (fast)."/>
-  <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as possible."/>
+  <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as the agent answers (lockstep: every control step is acted on)."/>
   <arg name="seed" default="0" doc="Seed of the first episode; later ones continue the world's RNG stream."/>
   <arg name="episode_seeds" default="[]" doc="YAML list of the seeds of the first episodes, e.g. [3, 7, 11] (each as NavEnv.reset(seed=s)); [] = use seed."/>
   <arg name="max_steps" default="0" doc="Episode step limit (agent actions); 0 = the world's scenario.max_steps."/>
@@ -19,7 +21,7 @@
   <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config (map, scan, robot, path, goal, v and omega)."/>
   <arg name="record" default="false" doc="Record the run with rosbag record into bag_dir."/>
-  <arg name="bag_dir" default="drl_nav_bags" doc="Folder of the bags of record:=true, created if missing; a relative path is relative to ROS_HOME (~/.ros by default)."/>
+  <arg name="bag_dir" default="drl_nav_bags" doc="Folder of the bags of record:=true, created if missing (no shell involved); a relative path is relative to ROS_HOME (~/.ros by default)."/>
 
   <include file="$(find drl_nav)/launch/env.launch">
     <arg name="world" value="$(arg world)"/>
@@ -33,9 +35,10 @@
     <arg name="dropout" value="$(arg dropout)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="required" value="true"/>
+    <arg name="wait_for_agent" value="true"/>
   </include>
 
-  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true">
+  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true" clear_params="true">
     <rosparam command="load" file="$(find drl_nav)/config/agent.yaml"/>
     <param name="mode" value="test"/>
     <param name="agent" value="$(arg agent)"/>
@@ -43,8 +46,11 @@
     <param name="episodes" value="$(arg episodes)"/>
   </node>
 
-  <!-- Relative topics, so a namespaced run records its own; bag names: <agent>_<date>.bag. -->
-  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" output="screen"
-        args="-o $(arg bag_dir)/$(arg agent) scan odom r1/cmd_vel /tf /tf_static r1/nav_state r1/episode_result goal map /clock"
-        launch-prefix="bash -c 'mkdir -p &quot;$(arg bag_dir)&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"/>
+  <!-- rosbag record of the run's topics, resolved in this namespace (a namespaced run records its own,
+       as /run_a/scan...; at the top level /scan, /r1/cmd_vel...); bag names: <agent>_<date>.bag. -->
+  <node if="$(arg record)" pkg="drl_nav" type="bag_recorder" name="recorder" output="screen" clear_params="true">
+    <param name="bag_dir" value="$(arg bag_dir)"/>
+    <param name="prefix" value="$(arg agent)"/>
+    <rosparam param="topics">[scan, odom, r1/cmd_vel, /tf, /tf_static, r1/nav_state, r1/episode_result, goal, map, /clock, movers, movers/ground_truth]</rosparam>
+  </node>
 </launch>

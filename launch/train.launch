@@ -22,9 +22,10 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="required" value="true"/>
+    <arg name="wait_for_agent" value="true"/>
   </include>
 
-  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true">
+  <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true" clear_params="true">
     <rosparam command="load" file="$(find drl_nav)/config/agent.yaml"/>
     <param name="mode" value="train"/>
     <param name="agent" value="$(arg agent)"/>

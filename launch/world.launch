@@ -3,7 +3,8 @@
 <launch>
   <arg name="world" default="train" doc="A shipped world (train, test1, test2, test3) or a path to a world YAML."/>
   <arg name="mode" default="realtime" doc="realtime: tick on a timer; lockstep: each /r1/cmd_vel advances one control period."/>
-  <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as possible."/>
+  <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as the agent answers (lockstep)."/>
+  <arg name="paused" default="false" doc="Realtime mode: start with the clock stopped until unpause_physics is called (as a paused Gazebo)."/>
   <arg name="seed" default="0" doc="Seed of the first episode."/>
   <arg name="noise_std" default="0.0" doc="Laser range noise standard deviation, m."/>
   <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>
@@ -12,12 +13,14 @@
 
   <param name="/use_sim_time" value="true"/>
 
-  <node pkg="drl_nav" type="world_node" name="world_node" output="screen" required="$(arg required)">
+  <!-- clear_params: parameters of an earlier launch on the same master never leak into this one. -->
+  <node pkg="drl_nav" type="world_node" name="world_node" output="screen" required="$(arg required)" clear_params="true">
     <rosparam command="load" file="$(find drl_nav)/config/world.yaml"/>
     <param name="world" value="$(arg world)"/>
     <param name="mode" value="$(arg mode)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="paused" value="$(arg paused)"/>
     <param name="sim/laser/noise_std" value="$(arg noise_std)"/>
     <param name="sim/laser/dropout" value="$(arg dropout)"/>
   </node>

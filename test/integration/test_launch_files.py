@@ -57,7 +57,7 @@ def test_every_arg_is_documented_and_every_node_loads_its_config(launch_file):
         if "default" in arg.attrib:  # a declaration (an <include>'s <arg value=...> passes one on)
             assert arg.get("doc"), "%s: <arg name=%r> has no doc" % (launch_file, arg.get("name"))
     for node in root.iter("node"):
-        if node.get("pkg") == "drl_nav":
+        if node.get("pkg") == "drl_nav" and node.get("type") in NODE_CONFIG:  # bag_recorder has no config file
             loads = [r.get("file") for r in node.iter("rosparam") if r.get("command") == "load"]
             config = "$(find drl_nav)/config/%s" % NODE_CONFIG[node.get("type")]
             assert config in loads, "%s: node %s does not load %s" % (launch_file, node.get("name"), config)
@@ -70,7 +70,7 @@ def test_train_launch_passes_agent_seed_epochs_and_out_to_a_train_mode_agent():
     assert params["/world_node/mode"] == "lockstep" and params["/world_node/world"] == "train"
     agent = {key.split("/")[-1]: value for key, value in params.items() if key.startswith("/agent_node/")}
     assert agent == {"mode": "train", "agent": "gru_td3", "seed": 7, "epochs": 3, "out": "/tmp/run7",
-                     "max_speed": 1.0}
+                     "max_speed": 1.0, "resume": False}
     assert params["/world_node/seed"] == 7 and params["/gazebo_env/first_seed"] == 7
     assert "/agent_node/epochs" not in dump_params("train.launch")  # default: the training config's
 
@@ -121,16 +121,18 @@ def test_test_launch_runs_its_episodes_records_them_and_ends(roscore, tmp_path, 
     assert len(lines) == 2, log[-4000:]
     assert "gazebo_env: episode 1: timeout after 30 steps, return" in lines[0]  # one readable line each
     assert "Traceback" not in log
+    # A normal end reads as one: a "finished" line, then roslaunch's own shutdown, as after Ctrl-C.
+    assert "REQUIRED process" not in log and "agent_node: finished: 2 episodes done" in log, log[-3000:]
+    assert launch.popen.returncode == 0
     bags = list(bag_dir.glob("gru_attention_td3_*.bag"))
     assert len(bags) == 1, (list(bag_dir.iterdir()), log[-3000:])  # closed: no .bag.active left
     info = yaml.safe_load(roscore.run(["rosbag", "info", "--yaml", str(bags[0])]).stdout)
     counts = {topic["topic"]: topic["messages"] for topic in info["topics"]}
-    # The run's own topics are recorded under their relative names, so a bag plays back into any namespace.
-    # (Only some of the commands: lockstep runs 30 steps in a fraction of a second, and the recorder may
-    # connect to the agent's publisher after the first ones.)
-    for topic in ("scan", "odom", "r1/cmd_vel", "/tf", "/tf_static", "r1/nav_state", "goal", "map", "/clock"):
+    # Resolved names, as `rosbag record` users expect. (Only some of the commands: lockstep runs 30 steps in a
+    # fraction of a second, and the recorder may connect to the agent's publisher after the first ones.)
+    for topic in ("/scan", "/odom", "/r1/cmd_vel", "/tf", "/tf_static", "/r1/nav_state", "/goal", "/map", "/clock"):
         assert counts.get(topic, 0) > 0, (topic, counts)
-    assert counts["r1/episode_result"] == 2
+    assert counts["/r1/episode_result"] == 2
 
 
 SIDE_BY_SIDE = """<launch>

@@ -66,12 +66,29 @@ def test_realtime_mode_ticks_at_the_sim_rate(roscore):
     assert stamps == sorted(stamps)
 
 
-def test_realtime_factor_zero_runs_as_fast_as_possible(roscore):
-    roscore.launch("world.launch", {"world": "train", "mode": "realtime", "real_time_factor": 0})
-    roscore.wait_for_topic("/scan")
-    seen = probe(roscore, "realtime", 2)
-    sim_seconds = seen["scan"][-1][0] - seen["scan"][0][0]
-    assert sim_seconds > 2.0 * seen["wall_seconds"]
+def test_realtime_factor_zero_runs_lockstep_so_it_never_outruns_the_agent(roscore):
+    """"As fast as possible" is as fast as the agent answers: each command advances one control period."""
+    launch = roscore.launch("world.launch", {"world": "train", "mode": "realtime", "real_time_factor": 0})
+    roscore.wait_for_service("/reset_world")
+    idle = probe(roscore, "realtime", 1)
+    assert len({s[0] for s in idle["scan"]}) <= 1  # no command, no time: at most the latest scan
+    seen = probe(roscore, "lockstep", 4)
+    steps = [round(b - a, 6) for a, b in zip(seen["replies"], seen["replies"][1:])]
+    assert steps == [0.1] * 3, steps
+    assert "real_time_factor 0: running in lockstep" in launch.output()
+
+
+def test_a_paused_world_keeps_its_clock_until_unpaused(roscore):
+    roscore.launch("world.launch", {"world": "train", "mode": "realtime", "paused": True})
+    roscore.wait_for_service("/unpause_physics")
+    paused = probe(roscore, "realtime", 1)
+    assert len({s[0] for s in paused["scan"]}) <= 1, paused["scan"]
+    roscore.call_service("/unpause_physics")
+    running = probe(roscore, "realtime", 1)
+    assert len(running["scan"]) > 10 and running["scan"][-1][0] > running["scan"][0][0]
+    roscore.call_service("/pause_physics")
+    again = probe(roscore, "realtime", 1)
+    assert len({s[0] for s in again["scan"]}) <= 1, again["scan"]
 
 
 def test_reset_service_draws_the_seeded_episode(roscore):

@@ -1,15 +1,22 @@
 """Episode bags written with rosbags and read back with rosbags (no ROS needed)."""
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
+import time
+
 import numpy as np
 import pytest
 
 from drl_nav.env.sectors import bin_scan_into_sectors
-from drl_nav.eval.bags import bag_path, read_bag_messages, read_bag_summary, ros1_typestore
+from drl_nav.eval.bags import EpisodeBagWriter, bag_path, read_bag_messages, read_bag_summary, ros1_typestore
 from drl_nav.eval.dwa import DWAPolicy
 from drl_nav.eval.protocol import episode_plan
 from drl_nav.eval.runner import WorldEnvs, run_episode
 from drl_nav.sim.world import World
+from ros_fixtures import REPO_ROOT
 
 pytest.importorskip("rosbags")
 
@@ -97,3 +104,88 @@ def test_odometry_tf_map_and_goal_content(recorded):
 def test_typestore_knows_nav_state_constants():
     msgdef, md5 = ros1_typestore().generate_msgdef("drl_nav/msg/NavState")
     assert "string OUTCOME_COLLISION=collision" in msgdef and md5 == EXPECTED["/r1/nav_state"][1]
+
+
+class InterruptAfter:
+    """DWA, then Ctrl-C (KeyboardInterrupt) at its ``steps``-th action: an episode cut short."""
+
+    def __init__(self, steps):
+        self.policy = DWAPolicy()
+        self.name = self.policy.name
+        self.steps = steps
+        self.acted = 0
+
+    def reset(self):
+        self.policy.reset()
+
+    def act(self, obs, info):
+        self.acted += 1
+        if self.acted >= self.steps:
+            raise KeyboardInterrupt
+        return self.policy.act(obs, info)
+
+
+def test_an_episode_cut_short_leaves_no_bag_and_no_active_file(tmp_path):
+    world = World.load("test1")
+    spec = episode_plan(world, episodes=1, seed=11)[0]
+    path = bag_path(str(tmp_path), "dwa", "test1", spec.index)
+    with pytest.raises(KeyboardInterrupt):
+        run_episode(WorldEnvs(world, max_steps=STEPS), InterruptAfter(5), spec, bag_path=path)
+    assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
+
+
+def test_a_rerun_replaces_the_bag_only_once_its_episode_is_whole(tmp_path):
+    world = World.load("test1")
+    spec = episode_plan(world, episodes=1, seed=11)[0]
+    path = bag_path(str(tmp_path), "dwa", "test1", spec.index)
+    run_episode(WorldEnvs(world, max_steps=STEPS), DWAPolicy(), spec, bag_path=path)
+    writer = EpisodeBagWriter(path)  # a second run of the same episode, written while the first bag exists
+    assert writer.active_path.endswith("episode_000.bag.active")
+    assert not os.path.exists(path)  # the old bag is not left to pass for this run's
+    writer.close()  # abandoned before its episode ended
+    assert not os.path.exists(writer.active_path) and not os.path.exists(path)
+
+
+def complete_episode_problem(path):
+    """Why the bag at ``path`` is not one whole episode, or None."""
+    try:
+        states = read_bag_messages(path, "/r1/nav_state")
+        summary = read_bag_summary(path)
+    except Exception as exc:  # noqa: BLE001 - any read error means a broken bag
+        return "unreadable: %r" % exc
+    steps = [m.step for _, m in states]
+    if not states or steps != list(range(len(steps))):
+        return "steps %s" % steps[:5]
+    if not (states[-1][1].terminated or states[-1][1].truncated):
+        return "ends at step %d, neither terminated nor truncated" % steps[-1]
+    if summary["topics"]["/r1/cmd_vel"]["count"] != len(steps) - 1:
+        return "cmd_vel count %d for %d steps" % (summary["topics"]["/r1/cmd_vel"]["count"], len(steps) - 1)
+    return None
+
+
+@pytest.mark.parametrize("jobs, delay", [(1, 0.0), (2, 0.15)])
+def test_sigint_to_evaluate_record_bags_leaves_only_whole_episodes(tmp_path, jobs, delay):
+    """Ctrl-C to the process group of ``evaluate --record-bags`` while it writes bags (in-process, 2 workers)."""
+    out = tmp_path / "eval"
+    cmd = [sys.executable, "-m", "drl_nav", "evaluate", "--model", "dwa", "--world", "test1", "--episodes", "50",
+           "--no-baseline", "--no-progress", "--record-bags", "--jobs", str(jobs), "--out", str(out)]
+    process = subprocess.Popen(cmd, cwd=str(REPO_ROOT), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not list(out.glob("bags/*/*/episode_*.bag")):
+            assert process.poll() is None, process.stdout.read().decode()[-3000:]
+            assert time.monotonic() < deadline, "no bag after 60 s"
+            time.sleep(0.01)
+        time.sleep(delay)
+        os.killpg(process.pid, signal.SIGINT)
+        process.wait(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    bags = sorted(out.glob("bags/*/*/episode_*.bag"))
+    assert bags and len(bags) < 50  # interrupted mid-run
+    assert not list(out.rglob("*.active"))
+    problems = {p.name: complete_episode_problem(str(p)) for p in bags}
+    assert not any(problems.values()), problems

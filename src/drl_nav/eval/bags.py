@@ -15,6 +15,11 @@ lacks it).  Topics (names in :class:`BagConfig`), all stamped with the simulator
 * in a world with movers, ``/movers`` (visualization_msgs/MarkerArray, as the world node draws them)
   and ``/movers/ground_truth`` (drl_nav/MoverArray) after the reset and after every step.
 
+A bag is written as ``episode_XXX.bag.active`` (rosbag record's name for a bag being written) and
+renamed to ``episode_XXX.bag`` once its episode has ended and the file is closed and indexed; an
+episode cut short (Ctrl-C, an error) deletes its ``.active`` file.  So a file named ``episode_XXX.bag``
+always holds one whole episode.
+
 ``rosbags`` needs Python >= 3.10; it is imported only when a bag is written or read.
 """
 from __future__ import annotations
@@ -23,7 +28,7 @@ import functools
 import math
 import os
 from dataclasses import dataclass
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
@@ -37,6 +42,8 @@ TF_MESSAGE_DEFINITION = "geometry_msgs/TransformStamped[] transforms\n"
 MOVER_TYPES = (("Mover.msg", "drl_nav/msg/Mover"), ("MoverArray.msg", "drl_nav/msg/MoverArray"))
 """drl_nav's mover messages, registered from msg/ beside NavState.msg."""
 MARKER_ARRAY_TYPE = "visualization_msgs/msg/MarkerArray"
+ACTIVE_SUFFIX = ".active"
+"""Suffix of a bag while it is written (as rosbag record's ``.bag.active``)."""
 
 
 @dataclass(frozen=True)
@@ -215,21 +222,27 @@ class _Messages:
 class EpisodeBagWriter:
     """Writes one episode: :meth:`start` after the reset, :meth:`step` after every step, then :meth:`close`.
 
-    An existing file at ``path`` is replaced.
+    The bag is written to ``path + ".active"``; :meth:`close` renames it to ``path`` if the episode
+    ended (a terminated or truncated step was written) and deletes it otherwise.  An existing file
+    at ``path`` (an earlier run's) is removed at the start.
     """
 
     def __init__(self, path: str, config: BagConfig = None) -> None:
         from rosbags.rosbag1 import Writer
 
         self.path = path
+        self.active_path = path + ACTIVE_SUFFIX
         self.config = config or BagConfig()
         self.store = ros1_typestore()
         self.messages = _Messages(self.store, self.config)
+        self.complete = False
+        """Whether the episode's last step (terminated or truncated) has been written."""
         folder = os.path.dirname(os.path.abspath(path))
         os.makedirs(folder, exist_ok=True)
-        if os.path.exists(path):
-            os.remove(path)
-        self.writer = Writer(path)
+        for stale in (path, self.active_path):
+            if os.path.exists(stale):
+                os.remove(stale)
+        self.writer = Writer(self.active_path)
         self.writer.open()
         self._connections: Dict[str, Any] = {}
         self.counts: Dict[str, int] = {}
@@ -260,6 +273,8 @@ class EpisodeBagWriter:
         self._write(self.config.cmd_vel_topic, "geometry_msgs/msg/Twist", self.messages.twist(command.v, command.omega),
                     command_time)
         self._observation(env, obs, info, reward, terminated, truncated, env.simulator.time)
+        if terminated or truncated:
+            self.complete = True
 
     def _observation(self, env: Any, obs: np.ndarray, info: Dict[str, Any], reward: float, terminated: bool,
                      truncated: bool, now: float) -> None:
@@ -278,7 +293,40 @@ class EpisodeBagWriter:
             self._write(c.movers_truth_topic, "drl_nav/msg/MoverArray", m.mover_array(movers, now), now)
 
     def close(self) -> None:
-        self.writer.close()
+        """Close the bag: a complete episode gets its final name, an incomplete one is deleted.
+
+        Also the way to abandon a bag (call it before the episode's end); closing twice does nothing.
+        """
+        if self.writer is None:
+            return
+        writer, self.writer = self.writer, None
+        try:
+            writer.close()  # writes the index: only then is the bag whole
+        except BaseException:
+            _remove(self.active_path)
+            raise
+        if self.complete:
+            os.replace(self.active_path, self.path)
+        else:
+            _remove(self.active_path)
+
+
+def remove_active_bags(folder: str) -> List[str]:
+    """Delete every ``*.bag.active`` under ``folder`` (bags of episodes cut short); returns their paths."""
+    removed = []
+    for root, _, files in os.walk(folder):
+        for name in files:
+            if name.endswith(".bag" + ACTIVE_SUFFIX):
+                _remove(os.path.join(root, name))
+                removed.append(os.path.join(root, name))
+    return removed
+
+
+def _remove(path: str) -> None:
+    try:
+        os.remove(path)
+    except FileNotFoundError:
+        pass
 
 
 def read_bag_summary(path: str) -> Dict[str, Any]:

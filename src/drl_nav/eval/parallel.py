@@ -19,7 +19,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 from ..sim.world import World
 from .bags import bag_path, remove_active_bags
 from .dwa import DWAConfig
-from .policies import DWA_SPEC, EvaluatedAgent, load_agents
+from .policies import DWA_SPEC, EvaluatedAgent, load_agents, pin_eval_numerics
 from .protocol import EpisodeSpec
 from .records import EpisodeRecord
 from .runner import WorldEnvs, run_episode
@@ -71,10 +71,8 @@ def _start_worker(models: Sequence[str], dwa_config: Optional[DWAConfig], max_st
                   torch_threads: Optional[int], env_overrides: Optional[Dict[str, Any]] = None) -> None:
     global _WORKER
     agents = load_agents(models, dwa_config=dwa_config)
-    if torch_threads is not None and any(a.kind != DWA_SPEC for a in agents):
-        import torch
-
-        torch.set_num_threads(int(torch_threads))
+    if any(a.kind != DWA_SPEC for a in agents):
+        pin_eval_numerics(torch_threads)
     _WORKER = EpisodePlayer(agents, max_steps, env_overrides=env_overrides)
 
 
@@ -116,13 +114,17 @@ def play_tasks(tasks: Sequence[EpisodeTask], player: EpisodePlayer, models: Sequ
 
 def play_plans(plans: Sequence[Tuple[int, str, Sequence[EpisodeSpec]]], player: EpisodePlayer,
                models: Sequence[str], jobs: int = 1, dwa_config: Optional[DWAConfig] = None,
-               torch_threads: Optional[int] = 1, bag_dir: Optional[str] = None) -> List[List[EpisodeRecord]]:
+               torch_threads: Optional[int] = 1, bag_dir: Optional[str] = None,
+               bag_episodes: Optional[int] = None) -> List[List[EpisodeRecord]]:
     """The records of each (agent index, world path, plan), in plan order: every plan is cut into chunks
-    (:func:`split_plan`) and all chunks are played together (:func:`play_tasks`)."""
+    (:func:`split_plan`) and all chunks are played together (:func:`play_tasks`).  With ``bag_dir``, the first
+    ``bag_episodes`` episodes of each plan (None: all) record a bag."""
     tasks: List[EpisodeTask] = []
     spans = []
     for agent, world, plan in plans:
-        chunks = split_plan(agent, world, plan, jobs, bag_dir)
+        bagged = len(plan) if bag_dir is None or bag_episodes is None else min(len(plan), bag_episodes)
+        chunks = (split_plan(agent, world, plan[:bagged], jobs, bag_dir) if bagged else []) + (
+            split_plan(agent, world, plan[bagged:], jobs, None) if bagged < len(plan) else [])
         spans.append(range(len(tasks), len(tasks) + len(chunks)))
         tasks += chunks
     try:

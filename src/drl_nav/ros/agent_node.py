@@ -1,6 +1,7 @@
 """The agent node: a trained (or training) TD3 / GRU-TD3 / GRU-Attention TD3 policy behind ROS topics."""
 from __future__ import annotations
 
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -16,7 +17,9 @@ from ..agents.policy import HistoryPolicy
 from ..config import ConfigError, build_config
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
+from .launch_end import end_launch
 from .params import read_config
+from .readiness import announce_ready
 
 MODES = ("test", "train")
 
@@ -32,7 +35,7 @@ class AgentNodeConfig:
     model: str = ""
     """Checkpoint file (``.pt``) or model directory (its ``checkpoints/best.pt`` is used), test mode."""
     episodes: int = 0
-    """Shut the node down (ending a launch where it is required) after this many episodes; 0 = never."""
+    """End the launch (as Ctrl-C would; only this node under rosrun) after this many episodes; 0 = never."""
     max_speed: float = 1.0
     """Safety cap on the commanded linear speed, m/s (below the env's v_max on a real robot)."""
     stop_at_episode_end: bool = False
@@ -76,8 +79,10 @@ def wait_for_subscriber(publisher: rospy.Publisher) -> None:
 
 def resolve_checkpoint(model: str) -> str:
     """A checkpoint path from a ``.pt`` file or a model directory (best.pt, else last.pt)."""
-    import os
-
+    model = os.path.expanduser(model)
+    if not os.path.exists(model):
+        where = "" if os.path.isabs(model) else " (relative to this node's working directory %s)" % os.getcwd()
+        raise CheckpointError("~model %s: no such checkpoint or model directory%s" % (model, where))
     if os.path.isdir(model):
         for name in ("best.pt", "last.pt"):
             path = os.path.join(model, "checkpoints", name)
@@ -85,6 +90,12 @@ def resolve_checkpoint(model: str) -> str:
                 return path
         raise CheckpointError("model directory %s has no checkpoints/best.pt or checkpoints/last.pt" % model)
     return model
+
+
+def warm_up(policy: HistoryPolicy) -> None:
+    """One action on a zero state, then forget it: torch's first call is slow, an episode's first step is not."""
+    policy.act(np.zeros(policy.learner.state_dim, dtype=np.float32))
+    policy.reset()
 
 
 class AgentNode:
@@ -107,12 +118,16 @@ class AgentNode:
         self.result_sub = rospy.Subscriber("r1/episode_result", EpisodeResult, self._on_result, queue_size=10)
         self.state_sub = rospy.Subscriber("r1/nav_state", NavState, self._on_state, queue_size=1, tcp_nodelay=True)
 
+    def announce_ready(self, description: str) -> None:
+        """Tell gazebo_env (``~wait_for_agent``) that episodes may start: every topic is connected."""
+        announce_ready([self.cmd_pub, self.result_sub, self.state_sub], "agent_node", description)
+
     def _on_result(self, msg) -> None:
         self._episodes_done += 1
         rospy.loginfo("agent_node: episode %d ended: %s after %d steps" % (msg.episode, msg.outcome, msg.steps))
-        if self.config.episodes and self._episodes_done >= self.config.episodes:
+        if self.config.episodes and self._episodes_done == self.config.episodes:
             self.cmd_pub.publish(Twist())
-            rospy.signal_shutdown("%d episodes done" % self._episodes_done)
+            end_launch("agent_node", "%d episodes done" % self._episodes_done)
 
     def _on_state(self, msg) -> None:
         if msg.episode != self._episode or msg.step == 0:
@@ -141,9 +156,10 @@ def main() -> None:
     Subscribes: r1/nav_state (drl_nav/NavState): the 24-value state; a new episode number (or step 0)
       clears the history; a terminated or truncated state gets no command.
     Publishes: r1/cmd_vel (geometry_msgs/Twist): linear.x = (a0 + 1) / 2 m/s (capped at ~max_speed),
-      angular.z = a1 rad/s; attention (std_msgs/Float32MultiArray): GRU-Att's weights over the history.
+      angular.z = a1 rad/s; attention (std_msgs/Float32MultiArray): GRU-Att's weights over the history;
+      r1/agent_ready (std_msgs/String, latched): the policy is loaded and every topic connected.
     Params: ~mode (test|train, "test"), ~agent (str, "gru_attention_td3"), ~model (checkpoint .pt or
-      model dir, test mode), ~episodes (int, 0 = run forever), ~max_speed (m/s, 1.0),
+      model dir, test mode), ~episodes (int: end the launch after this many; 0 = never), ~max_speed (m/s, 1.0),
       ~env (dict of EnvConfig overrides, e.g. v_max / omega_max; keep them equal to gazebo_env's).
     """
     rospy.init_node("agent_node")
@@ -157,10 +173,13 @@ def main() -> None:
             return
         if not config.model:
             raise ConfigError("~model is required in test mode (a checkpoint .pt or a model directory)")
-        policy = HistoryPolicy.from_checkpoint(resolve_checkpoint(config.model), config.agent)
+        checkpoint = resolve_checkpoint(config.model)
+        policy = HistoryPolicy.from_checkpoint(checkpoint, config.agent)
     except (CheckpointError, ConfigError, ValueError) as exc:
         rospy.logfatal("agent_node: %s" % exc)
         sys.exit(1)
-    AgentNode(config, policy, env_config)
-    rospy.loginfo("agent_node: %s policy from %s" % (config.agent, config.model))
+    warm_up(policy)
+    node = AgentNode(config, policy, env_config)
+    rospy.loginfo("agent_node: %s policy from %s" % (config.agent, checkpoint))
+    node.announce_ready("%s from %s" % (config.agent, checkpoint))
     rospy.spin()

@@ -13,6 +13,8 @@ from ..config import build_config, config_to_dict
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
 from .agent_node import wait_for_subscriber
+from .launch_end import end_launch
+from .readiness import announce_ready
 
 
 def run_training_node(config, env_config: EnvConfig) -> None:
@@ -51,7 +53,7 @@ def run_training_node(config, env_config: EnvConfig) -> None:
                 row["epoch"], trainer.config.epochs, row["env_steps"], row["R_epoch"], 100 * row["success_rate"]))
         if trainer.done:
             cmd.publish(Twist())
-            rospy.signal_shutdown("training done: %s" % out)
+            end_launch("agent_node", "training done: %s" % out)
             return
         if action is None:
             return
@@ -61,6 +63,7 @@ def run_training_node(config, env_config: EnvConfig) -> None:
         twist.angular.z = command.omega
         cmd.publish(twist)
 
-    rospy.Subscriber("r1/nav_state", NavState, on_state, queue_size=1, tcp_nodelay=True)
+    state_sub = rospy.Subscriber("r1/nav_state", NavState, on_state, queue_size=1, tcp_nodelay=True)
     rospy.loginfo("agent_node: training %s into %s" % (config.agent, out))
+    announce_ready([cmd, state_sub], "agent_node", "%s training into %s" % (config.agent, out))
     rospy.spin()

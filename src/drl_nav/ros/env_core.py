@@ -54,6 +54,10 @@ class GazeboEnvConfig:
     """Seeds of the first resets, in order (evaluation); after the list, resets continue the stream (-1)."""
     max_episodes: int = 0
     """Stop resetting after this many finished episodes; 0: never stop."""
+    wait_for_agent: bool = False
+    """Hold the first reset until the agent announces on ``agent_ready`` that it can act, then call the
+    world's ``unpause_physics`` (a paused world keeps its clock stopped until then); false: start as soon as
+    the world's topics are connected (an agent started later misses the first steps)."""
     use_contact: bool = True
     """Pair the ``contact`` topic into each step; false when there is none (then set
     ``env.laser_collision_range``)."""

@@ -37,6 +37,7 @@ from .env_core import (
 from .env_msgs import episode_result_msg, fill_nav_state, goal_marker_msg, path_msg, status_marker_msg
 from .env_sync import centre_float32_scan
 from .params import read_config
+from .readiness import ReadyWaiter
 
 NAV_STATE_SIZE = 24
 """Length of NavState.state (a fixed-size float32 array in the message)."""
@@ -92,6 +93,7 @@ class GazeboEnvNode(EnvOutputs):
         ]
         if config.use_contact:
             self._inputs.append(rospy.Subscriber("contact", Contact, self._on_contact, **subscribe))
+        self._agent = ReadyWaiter("agent_ready") if config.wait_for_agent and config.auto_reset else None
         self._goal_subs = [
             rospy.Subscriber("goal", PoseStamped, self._on_goal, queue_size=5),
             rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_goal, queue_size=5),
@@ -165,6 +167,11 @@ class GazeboEnvNode(EnvOutputs):
     def spin(self) -> None:
         if self.config.auto_reset:
             self._wait_for_publishers()
+        if self._agent is not None:
+            if not self._agent.wait(self.info):
+                return
+            self.info("agent ready (%s); starting the episodes" % self._agent.description)
+            self._unpause_world()
         while not rospy.is_shutdown():
             try:
                 seed = self._resets.get(timeout=0.5)
@@ -184,6 +191,17 @@ class GazeboEnvNode(EnvOutputs):
             time.sleep(0.05)
         # The publisher side registers a connection just after the subscriber side does.
         time.sleep(PUBLISHER_SETTLE)
+
+    def _unpause_world(self) -> None:
+        """Start the world's clock (a world started with ``~paused``; a running one ignores the call)."""
+        from std_srvs.srv import Empty
+
+        name = rospy.resolve_name("unpause_physics")
+        try:
+            rospy.wait_for_service(name, timeout=self.config.warn_period or 5.0)
+            rospy.ServiceProxy(name, Empty)()
+        except (rospy.ROSException, rospy.ServiceException) as exc:
+            self.warn("unpause", "could not call %s (%s); a paused world stays paused" % (name, exc))
 
     def _check_reset_observation(self) -> None:
         if not self.config.reset_timeout:
@@ -257,6 +275,8 @@ def main() -> None:
       Scan, odometry and contact are paired by stamp (equal, or within ~sync_tolerance), moving only
       forward in time; one state is published per ~control_period of stamp time, with contact = any
       contact since the previous state.
+      agent_ready (std_msgs/String, latched; only with ~wait_for_agent): the agent can act; the first
+      reset waits for it.
     Publishes:
       nav_state (drl_nav/NavState, latched): step 0 (reward 0, outcome running) at each episode start,
         then one per control period. An agent answers each state that is neither terminated nor
@@ -267,10 +287,12 @@ def main() -> None:
     Services called:
       reset_world (drl_nav/ResetWorld), with ~auto_reset, once per episode, with the seed schedule
       ~episode_seeds, then ~first_seed for the first reset, then -1 (continue the world's RNG stream).
+      unpause_physics (std_srvs/Empty), once, when the agent is ready (~wait_for_agent).
     Params (see GazeboEnvConfig; defaults in config/env.yaml):
       ~world (str, ""; its scenario.max_steps is the step limit unless ~env/max_steps is set),
       ~auto_reset (bool, true), ~first_seed (int, -1), ~episode_seeds (list of int, []),
-      ~max_episodes (int, 0 = unlimited), ~use_contact (bool, true), ~sync_tolerance (s, 0.0 = equal stamps),
+      ~max_episodes (int, 0 = unlimited), ~wait_for_agent (bool, false), ~use_contact (bool, true),
+      ~sync_tolerance (s, 0.0 = equal stamps),
       ~control_period (s, 0.1; 0 = every scan), ~control_period_slack (s, 0.005), ~max_odom_jump (m, 1.0;
       0 = off), ~reset_timeout (wall s, 5.0; 0 = wait forever), ~map_frame (str, "map"), ~warn_period (wall s, 5.0),
       ~viz_period (wall s, 0.2), ~text_marker (bool, true), ~env (dict of drl_nav.env.EnvConfig fields:

@@ -52,9 +52,13 @@ class PrivateRosMaster:
         cmd = ["roslaunch", "--screen", "drl_nav", launch_file] + ["%s:=%s" % kv for kv in args.items()]
         return self.start(cmd, os.path.splitext(launch_file)[0])
 
+    def log_path(self, name: str) -> str:
+        """The file that holds the output of the process started as ``name``."""
+        return os.path.join(self.log_dir, "%s.log" % name)
+
     def log(self, name: str) -> str:
-        path = os.path.join(self.log_dir, "%s.log" % name)
-        return open(path).read() if os.path.exists(path) else ""
+        path = self.log_path(name)
+        return open(path, errors="replace").read() if os.path.exists(path) else ""
 
     def _wait_for_master(self, timeout: float = 30.0) -> None:
         import rosgraph

@@ -9,6 +9,7 @@ that the same seed draws in-process: start, goal and boxes are the same by const
 """
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections import defaultdict
@@ -25,6 +26,18 @@ from .launcher import PrivateRosMaster
 
 EPISODE_TIMEOUT_S = 120.0
 """Wall seconds an episode may take over ROS before the run is abandoned with an error."""
+
+
+def launch_errors(log: str) -> str:
+    """The launch's FATAL and ERROR lines, whole (roslaunch's colour codes removed), as ``: a; b``."""
+    from .run_launch import ANSI
+
+    lines = []
+    for line in log.splitlines():
+        line = ANSI.sub("", line).strip()
+        if line.startswith(("[FATAL]", "[ERROR]")) or "process has died" in line:
+            lines.append(line)
+    return (": " + "; ".join(lines)) if lines else ""
 
 
 class RosEvaluation:
@@ -78,8 +91,10 @@ class RosEvaluation:
             groups.setdefault((spec.noise_std, spec.dropout), []).append(spec)
         for (noise_std, dropout), specs in groups.items():
             self._reset_buffers()
+            # The nodes run in ROS_HOME, not here: every path they get is absolute.
             launch = self.master.launch("test.launch", {
-                "world": envs.world.path, "agent": agent.kind, "model": find_checkpoint(agent.model),
+                "world": os.path.abspath(envs.world.path), "agent": agent.kind,
+                "model": os.path.abspath(find_checkpoint(agent.model)),
                 "episodes": len(specs), "mode": "lockstep", "noise_std": noise_std, "dropout": dropout,
                 "episode_seeds": "[%s]" % ",".join(str(s.seed) for s in specs),
                 "max_steps": envs.max_steps or 0,
@@ -91,9 +106,10 @@ class RosEvaluation:
                 if finished >= len(specs):
                     break
                 if launch.poll() is not None or time.time() > deadline:
-                    raise RuntimeError("evaluate --ros: %s in %s stopped after %d of %d episodes; see %s"
-                                       % (agent.label, envs.world.name, finished, len(specs),
-                                          self.master.log("test")[-2000:]))
+                    why = "the launch ended" if launch.poll() is not None else "timed out"
+                    raise RuntimeError("evaluate --ros: %s in %s stopped after %d of %d episodes (%s)%s; full log: %s"
+                                       % (agent.label, envs.world.name, finished, len(specs), why,
+                                          launch_errors(self.master.log("test")), self.master.log_path("test")))
                 time.sleep(0.05)
             time.sleep(0.2)  # the last odom and states of the episode arrive before its result is acted on
             with self._lock:

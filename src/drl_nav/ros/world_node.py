@@ -36,9 +36,13 @@ class WorldNodeConfig:
     mode: str = "realtime"
     """``realtime``: tick on a wall-clock timer; ``lockstep``: each command advances one control period."""
     real_time_factor: float = 1.0
-    """Sim seconds per wall second in realtime mode; 0 runs as fast as possible."""
+    """Sim seconds per wall second in realtime mode; 0 = as fast as the agent answers: lockstep (each
+    command advances one control period), so no control step goes unanswered."""
     seed: int = 0
     """Seed of the first episode; later resets continue the stream unless given a seed."""
+    paused: bool = False
+    """Realtime mode: start with the clock stopped until ``unpause_physics`` is called (as a paused
+    Gazebo); gazebo_env calls it once its agent is ready. Lockstep moves only on commands anyway."""
     watchdog_timeout: float = 0.5
     """Realtime mode: stop the robot when no command came for this long, s of sim time."""
     publish_clock: bool = True
@@ -55,14 +59,21 @@ class WorldNodeConfig:
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
-        if self.real_time_factor < 0:
-            raise ValueError("real_time_factor must be >= 0")
+        if not self.real_time_factor >= 0:  # also refuses NaN
+            raise ValueError("real_time_factor must be >= 0, got %r" % self.real_time_factor)
+
+    @property
+    def lockstep(self) -> bool:
+        """Whether commands advance the world: lockstep mode, or realtime "as fast as possible" (factor 0)."""
+        return self.mode == "lockstep" or self.real_time_factor == 0
 
 
 class WorldNode:
     """Wires a :class:`Simulator` to topics and the reset service; no physics lives here."""
 
     def __init__(self, config: WorldNodeConfig, world: World, sim_config: SimConfig) -> None:
+        from std_srvs.srv import Empty
+
         from drl_nav.msg import Contact
         from drl_nav.srv import ResetWorld
 
@@ -70,6 +81,9 @@ class WorldNode:
         self.sim = Simulator(world, sim_config)
         self._lock = threading.Lock()
         self._last_command_time = 0.0
+        self._running = threading.Event()
+        if not config.paused:
+            self._running.set()
         self._contact_cls = Contact
         self.scan_pub = rospy.Publisher("scan", LaserScan, queue_size=10)
         self.odom_pub = rospy.Publisher("odom", Odometry, queue_size=10)
@@ -96,6 +110,8 @@ class WorldNode:
             ])
         self._reset(config.seed)
         self.reset_srv = rospy.Service("reset_world", ResetWorld, self._on_reset)
+        self.pause_srvs = [rospy.Service("pause_physics", Empty, self._on_pause),
+                           rospy.Service("unpause_physics", Empty, self._on_unpause)]
         self.cmd_sub = rospy.Subscriber("r1/cmd_vel", Twist, self._on_cmd_vel, queue_size=10, tcp_nodelay=True)
 
     # ----------------------------------------------------------------- callbacks
@@ -106,7 +122,7 @@ class WorldNode:
             v, omega = 0.0, 0.0
         with self._lock:
             self._last_command_time = self.sim.time
-            if self.config.mode == "lockstep":
+            if self.config.lockstep:
                 touched = self.sim.step_control(v, omega)
                 self._publish_state(touched)
             else:
@@ -125,6 +141,22 @@ class WorldNode:
             start=conv.pose2d_msg(episode.start), goal=conv.point_msg(episode.goal),
             episode=self.sim.episode_count, stamp=stamp, success=True, message="",
         )
+
+    def _on_pause(self, req):
+        from std_srvs.srv import EmptyResponse
+
+        if self._running.is_set():
+            self._running.clear()
+            rospy.loginfo("world_node: paused at %.3f s" % self.sim.time)
+        return EmptyResponse()
+
+    def _on_unpause(self, req):
+        from std_srvs.srv import EmptyResponse
+
+        if not self._running.is_set():
+            rospy.loginfo("world_node: unpaused at %.3f s" % self.sim.time)
+            self._running.set()
+        return EmptyResponse()
 
     # ----------------------------------------------------------------- publishing
     def _reset(self, seed):
@@ -169,25 +201,33 @@ class WorldNode:
 
     # ----------------------------------------------------------------- realtime loop
     def spin(self) -> None:
-        if self.config.mode == "lockstep":
+        if self.config.lockstep:
+            if self.config.mode == "realtime":
+                rospy.loginfo("world_node: real_time_factor 0: running in lockstep (each r1/cmd_vel advances one "
+                              "control period), so the world never runs ahead of the agent")
             rospy.spin()
             return
-        rate = self.config.real_time_factor
-        period = 0.0 if rate == 0 else self.sim.config.dt / rate
+        period = self.sim.config.dt / self.config.real_time_factor
+        if self.config.paused:
+            rospy.loginfo("world_node: paused at %.3f s until %s is called"
+                          % (self.sim.time, rospy.resolve_name("unpause_physics")))
         next_tick = time.monotonic()
         while not rospy.is_shutdown():
+            if not self._running.is_set():
+                self._running.wait(0.1)
+                next_tick = time.monotonic()
+                continue
             with self._lock:
                 if self.sim.time - self._last_command_time > self.config.watchdog_timeout:
                     self.sim.set_command(0.0, 0.0)  # command watchdog
                 self.sim.tick()
                 self._publish_state(self.sim.in_contact)
-            if period > 0:
-                next_tick += period
-                delay = next_tick - time.monotonic()
-                if delay > 0:
-                    time.sleep(delay)
-                else:
-                    next_tick = time.monotonic()  # running late: do not try to catch up in a burst
+            next_tick += period
+            delay = next_tick - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            else:
+                next_tick = time.monotonic()  # running late: do not try to catch up in a burst
 
 
 def load_world_and_sim_config(config: WorldNodeConfig):
@@ -211,8 +251,10 @@ def main() -> None:
       r1/cmd_vel (geometry_msgs/Twist): linear.x m/s clipped to [0, 1], angular.z rad/s clipped to [-1, 1].
     Services:
       reset_world (drl_nav/ResetWorld): new episode, optional seed; returns start, goal, episode, stamp.
+      pause_physics, unpause_physics (std_srvs/Empty): stop and restart the realtime clock, as Gazebo's.
     Params (see WorldNodeConfig): ~world (str, "train"), ~mode (realtime|lockstep, "realtime"),
-      ~real_time_factor (float, 1.0; 0 = as fast as possible), ~seed (int, 0), ~watchdog_timeout (s, 0.5),
+      ~real_time_factor (float, 1.0; 0 = lockstep: as fast as the agent answers), ~seed (int, 0),
+      ~paused (bool, false; realtime: start paused until unpause_physics), ~watchdog_timeout (s, 0.5),
       ~publish_clock (bool, true), ~publish_tf (bool, true), ~map_frame/~odom_frame/~base_frame/~laser_frame,
       ~sim (dict of SimConfig overrides, e.g. {laser: {noise_std: 0.05, beams: 360}}).
     """
