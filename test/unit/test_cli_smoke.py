@@ -66,3 +66,55 @@ def test_bench_sim_prints_ticks_per_second():
 def test_worlds_render_writes_a_png(tmp_path):
     run("worlds", "render", "test3", "--out", tmp_path / "t3.png")
     assert (tmp_path / "t3.png").stat().st_size > 10_000
+
+
+# ---------------------------------------------------------------------- user errors
+def run_failing(*args, timeout=120):
+    result = subprocess.run([sys.executable, "-m", "drl_nav"] + [str(a) for a in args], cwd=str(REPO_ROOT),
+                            capture_output=True, text=True, timeout=timeout)
+    assert result.returncode != 0, result.stdout[-2000:]
+    return result
+
+
+def test_a_user_error_is_one_line_naming_file_and_key_and_exits_1(tmp_path):
+    world = tmp_path / "bad.yaml"
+    world.write_text((REPO_ROOT / "worlds" / "train.yaml").read_text().replace("count: 5", "count: 2.5"))
+    (tmp_path / "train.pgm").write_bytes((REPO_ROOT / "worlds" / "train.pgm").read_bytes())
+    result = run_failing("worlds", "render", world, "--out", tmp_path / "bad.png")
+    assert result.returncode == 1
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert lines[0] == ("python -m drl_nav: error: %s: key 'scenario.boxes.count': expected an integer, "
+                        "got 2.5 (a number)" % world)
+    # --debug, anywhere on the line, shows the traceback
+    debug = run_failing("worlds", "render", world, "--out", tmp_path / "bad.png", "--debug")
+    assert debug.returncode == 1 and "Traceback" in debug.stderr and "WorldFileError" in debug.stderr
+
+
+def test_a_missing_config_file_is_named_as_a_config_file(tmp_path):
+    missing = tmp_path / "recipe.yaml"
+    result = run_failing("train", "--agent", "td3", "--out", tmp_path / "run", "--config", missing)
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert result.stderr.strip() == "python -m drl_nav: error: config file not found: %s" % missing
+
+
+def test_a_negative_seed_is_refused_by_the_parser(tmp_path):
+    result = run_failing("worlds", "render", "train", "--out", tmp_path / "x.png", "--seed", "-1")
+    assert result.returncode == 2 and "argument --seed: expected an integer >= 0, got '-1'" in result.stderr
+    assert "Traceback" not in result.stderr and not (tmp_path / "x.png").exists()
+
+
+def test_in_process_errors_map_to_one_line(tmp_path, capsys, monkeypatch):
+    from drl_nav import cli
+
+    monkeypatch.delenv(cli.DEBUG_ENV, raising=False)
+    with pytest.raises(SystemExit) as exited:
+        cli.main(["evaluate", "--model", str(tmp_path / "nothing"), "--world", "test1", "--out", str(tmp_path / "e"),
+                  "--no-baseline", "--no-progress"])
+    assert exited.value.code == 1
+    assert capsys.readouterr().err.strip() == (
+        "python -m drl_nav: error: model %s: no checkpoints/best.pt or checkpoints/last.pt" % (tmp_path / "nothing"))
+    # A bug is not a user error: its traceback is kept.
+    monkeypatch.setattr(cli, "cmd_worlds_list", lambda args: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        cli.main(["worlds", "list"])
