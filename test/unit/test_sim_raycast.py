@@ -191,7 +191,8 @@ def test_the_library_is_looked_for_in_the_env_var_then_the_sourced_prefixes(monk
     assert paths[:4] == [
         "/explicit/lib.so", "/ws/devel/lib/" + name, "/opt/ros/noetic/lib/" + name, "/ws/devel/lib/" + name,
     ]
-    assert paths[-1].endswith(os.path.join(".catkin_ws", "devel", "lib", name))
+    assert paths[-2].endswith(os.path.join(".catkin_ws", "devel", "lib", name))
+    assert paths[-1] == os.path.join(os.path.dirname(os.path.realpath(_raycast_c.__file__)), name)  # pip install
 
 
 def reference_range(grid, x, y, angle, max_range):
