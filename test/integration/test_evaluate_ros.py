@@ -41,3 +41,17 @@ def test_evaluate_over_ros_gives_the_in_process_outcomes(tmp_path, world):
             assert a[key] == b[key], (key, a, b)
         assert float(a["return"]) == pytest.approx(float(b["return"]), abs=1e-3)  # float32 in EpisodeResult
         assert float(a["min_clearance"]) == pytest.approx(float(b["min_clearance"]), abs=1e-6)
+
+
+def test_evaluate_over_ros_takes_a_relative_model_path(tmp_path):
+    """The nodes run in ROS_HOME; ``--model models/td3`` (relative to here, as in the README) must still load."""
+    if not (REPO_ROOT / "models" / "td3" / "MANIFEST").is_file():
+        pytest.skip("no shipped td3 model")
+    out = str(tmp_path / "relative")
+    relative = os.path.join("models", "td3")
+    result = subprocess.run([sys.executable, "-m", "drl_nav", "evaluate", "--ros", "--model", relative,
+                             "--world", "test2", "--episodes", "1", "--no-baseline", "--no-progress", "--out", out],
+                            capture_output=True, text=True, timeout=300, cwd=str(REPO_ROOT))
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-3000:]
+    (row,) = episodes(out)
+    assert row["outcome"] in ("goal", "collision", "timeout") and int(row["steps"]) > 0

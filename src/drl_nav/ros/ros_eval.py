@@ -17,6 +17,7 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
+from ..config import UserError
 from ..eval.clearance import min_footprint_clearance
 from ..eval.policies import find_checkpoint
 from ..eval.protocol import EpisodeSpec
@@ -26,6 +27,10 @@ from .launcher import PrivateRosMaster
 
 EPISODE_TIMEOUT_S = 120.0
 """Wall seconds an episode may take over ROS before the run is abandoned with an error."""
+
+
+class RosEvaluationError(UserError, RuntimeError):
+    """The nodes of an ``evaluate --ros`` run stopped before its episodes were done (the CLI prints it in one line)."""
 
 
 def launch_errors(log: str) -> str:
@@ -107,9 +112,10 @@ class RosEvaluation:
                     break
                 if launch.poll() is not None or time.time() > deadline:
                     why = "the launch ended" if launch.poll() is not None else "timed out"
-                    raise RuntimeError("evaluate --ros: %s in %s stopped after %d of %d episodes (%s)%s; full log: %s"
-                                       % (agent.label, envs.world.name, finished, len(specs), why,
-                                          launch_errors(self.master.log("test")), self.master.log_path("test")))
+                    raise RosEvaluationError(
+                        "evaluate --ros: %s in %s stopped after %d of %d episodes (%s)%s; full log: %s"
+                        % (agent.label, envs.world.name, finished, len(specs), why,
+                           launch_errors(self.master.log("test")), self.master.log_path("test")))
                 time.sleep(0.05)
             time.sleep(0.2)  # the last odom and states of the episode arrive before its result is acted on
             with self._lock:

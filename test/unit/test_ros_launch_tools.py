@@ -1,0 +1,79 @@
+"""The launch helpers without a master: run_launch's reading of roslaunch output, evaluate --ros's error text,
+and bag_recorder's name resolution and rosbag command (no shell, resolved names)."""
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("rosgraph")
+
+from drl_nav.ros.bag_recorder import resolve_topics, rosbag_command  # noqa: E402
+from drl_nav.ros.ros_eval import launch_errors  # noqa: E402
+from drl_nav.ros.run_launch import LaunchWatch, roslaunch_command  # noqa: E402
+
+FATAL = ("[FATAL] [1797443938.011018, 0.000000]: agent_node: ~model missing.pt: no such checkpoint or model "
+         "directory (relative to this node's working directory /home/me/.ros)")
+# What roslaunch printed when test.launch's agent_node failed (colour codes included).
+RULE = "=" * 80
+FAILED_LAUNCH = """process[agent_node-3]: started with pid [17756]
+%s
+\x1b[31m%sREQUIRED process [agent_node-3] has died!
+process has died [pid 17756, exit code 1, cmd /ws/devel/lib/drl_nav/agent_node __name:=agent_node].
+log file: /home/me/.ros/log/x/agent_node-3*.log
+Initiating shutdown!
+%s\x1b[0m
+[agent_node-3] killing on exit
+""" % (FATAL, RULE, RULE)
+FINISHED_LAUNCH = """[INFO] [1.0, 25.3]: agent_node: finished: 2 episodes done
+[agent_node-3] killing on exit
+shutting down processing monitor...
+"""
+
+
+def watch(text):
+    found = LaunchWatch()
+    for line in text.splitlines(True):
+        found.feed(line)
+    return found
+
+
+def test_a_required_node_that_died_is_named_with_its_status_and_fatal_message():
+    found = watch(FAILED_LAUNCH)
+    assert found.exit_codes == {"agent_node-3": 1}
+    assert found.failure() == ("agent_node exited with status 1: agent_node: ~model missing.pt: no such checkpoint "
+                               "or model directory (relative to this node's working directory /home/me/.ros)")
+
+
+def test_a_node_that_died_unrequired_and_a_clean_end():
+    found = watch("[gazebo_env-2] process has died [pid 12, exit code -11, cmd x].\n")
+    assert found.failure() == "gazebo_env exited with status -11"
+    assert watch("[recorder-4] process has finished cleanly\n" + FINISHED_LAUNCH).failure() is None
+
+
+def test_roslaunch_command_for_a_package_file_or_a_path(tmp_path):
+    assert roslaunch_command("test.launch", ["world:=test2"]) == [
+        "roslaunch", "--screen", "drl_nav", "test.launch", "world:=test2"]
+    path = str(tmp_path / "mine.launch")
+    assert roslaunch_command(path, []) == ["roslaunch", "--screen", path]
+
+
+def test_evaluate_ros_error_keeps_every_fatal_line_whole():
+    text = launch_errors(FAILED_LAUNCH)
+    assert FATAL in text  # the whole line, not a tail cut mid-word
+    assert "process has died [pid 17756, exit code 1" in text and "\x1b" not in text
+    assert launch_errors("[INFO] [1, 2]: all good\n") == ""
+
+
+def test_recorded_topics_are_resolved_in_the_namespace_and_remaps():
+    argv = ["bag_recorder", "__name:=recorder", "__ns:=/run_a", "/clock:=clock", "scan:=laser/scan"]
+    topics = ["scan", "odom", "r1/cmd_vel", "/tf", "/clock"]
+    assert resolve_topics(topics, "/run_a/recorder", argv) == [
+        "/run_a/laser/scan", "/run_a/odom", "/run_a/r1/cmd_vel", "/tf", "/run_a/clock"]
+    assert resolve_topics(topics, "/recorder", ["bag_recorder"]) == ["/scan", "/odom", "/r1/cmd_vel", "/tf", "/clock"]
+
+
+def test_rosbag_command_is_an_argument_vector_with_the_folder_as_given():
+    folder = "my bags/b`touch INJECTED`d"
+    command = rosbag_command(folder, "td3", ["/scan", "/r1/cmd_vel"], ["x", "__name:=recorder", "__log:=/l.log",
+                                                                      "scan:=laser"])
+    assert command == ["rosbag", "record", "-o", folder + "/td3", "/scan", "/r1/cmd_vel", "__name:=recorder",
+                       "__log:=/l.log"]
