@@ -168,7 +168,7 @@ def plot_success(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, 
     columns = [c for c in columns if any(c in metrics[a.name] for a in agents)]
     x = np.arange(len(columns))
     width = 0.8 / max(1, len(agents))
-    fig, ax = plt.subplots(figsize=(max(8.0, 1.1 * len(columns) * max(1, len(agents)) * 0.6), 4.5))
+    fig, ax = plt.subplots(figsize=(max(8.0, 2.5 + 0.3 * len(columns) * max(1, len(agents))), 4.5))
     for i, agent in enumerate(agents):
         values = [100 * metrics[agent.name][c]["success_rate"] if c in metrics[agent.name] else 0.0 for c in columns]
         bars = ax.bar(x + (i - (len(agents) - 1) / 2) * width, values, width, label=agent.label,
@@ -180,10 +180,10 @@ def plot_success(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, 
     ax.set_ylim(0, 110)
     ax.set_ylabel("success rate (%)")
     ax.set_title("Generalization suite: success per world family and in the paper's test worlds")
-    ax.axvline(len([c for c in columns if c != OVERALL and c in family_names()]) + 0.5 - 1, color="#999999",
-               linewidth=0.8, linestyle=":")
+    if OVERALL in columns:  # the generated families and their overall | the paper's worlds
+        ax.axvline(columns.index(OVERALL) + 0.5, color="#999999", linewidth=0.8, linestyle=":")
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
