@@ -15,6 +15,7 @@ trainer:
   eval_episodes: 20         # R_epoch and the success_<family> columns, on the mix (fixed seeds)
   select_episodes: 30       # choose best.pt on the mix (fixed seeds of their own)
   torch_threads: 1
+  async_evaluation: true    # the epoch's evaluation runs in a worker process while the next epoch trains
 
 # A new world every episode: its family by weight, its seed from the training range (never a validation seed).
 worlds:
