@@ -142,6 +142,11 @@ def cmd_bench_train(args: argparse.Namespace) -> int:
     from .agents.bench import bench_train, format_results
 
     results = bench_train(seconds=args.seconds)
+    if args.wall_steps:
+        from .agents.bench import bench_training_wall
+
+        for agent, figures in bench_training_wall(epochs=args.wall_epochs, steps_per_epoch=args.wall_steps).items():
+            results[agent].update(figures)
     if args.json:
         print(json.dumps(results, indent=2, sort_keys=True))
     else:
@@ -162,11 +167,16 @@ def shipped_models() -> List[str]:
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
-    from .experiment import run_experiment
+    from .experiment import ExperimentError, run_experiment
 
-    run_experiment([a for a in args.agents.split(",") if a], [int(s) for s in args.seeds.split(",") if s],
-                   args.out, worlds=args.world, epochs=args.epochs, epoch_steps=args.epoch_steps,
-                   config_path=args.config, episodes=args.episodes, jobs=args.jobs)
+    try:
+        run_experiment([a for a in args.agents.split(",") if a], [int(s) for s in args.seeds.split(",") if s],
+                       args.out, worlds=args.world, epochs=args.epochs, epoch_steps=args.epoch_steps,
+                       config_path=args.config, episodes=args.episodes, jobs=args.jobs, backend=args.backend,
+                       ray_address=args.ray_address, retries=args.retries, progress=not args.no_progress)
+    except ExperimentError as error:
+        print("python -m drl_nav experiment: %s" % error, file=sys.stderr)
+        return 1
     return 0
 
 
@@ -253,6 +263,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=cmd_bench_sim)
     tr = bench.add_parser("train", help="gradient updates/s and actor inference latency per agent")
     tr.add_argument("--seconds", type=positive_float, default=3.0, help="measuring time per learner, s")
+    tr.add_argument("--wall-steps", type=non_negative_int, default=1000, metavar="K",
+                    help="also time a real training run of --wall-epochs x K env steps per agent, evaluation "
+                         "included, recipe vs config/fast.yaml: wall_s_per_100k_steps (0: skip; default 1000)")
+    tr.add_argument("--wall-epochs", type=positive_int, default=3, help="epochs of that run (default 3)")
     tr.add_argument("--json", action="store_true", help="print JSON")
     tr.set_defaults(func=cmd_bench_train)
     ros = bench.add_parser("ros", help="control steps per second through a real roscore (lockstep)")
@@ -324,6 +338,14 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--config", default=None, help="recipe YAML, as for train")
     ex.add_argument("--jobs", type=non_negative_int, default=0, help=JOBS_HELP)
     ex.add_argument("--out", required=True, help="experiment directory (runs resume if present)")
+    ex.add_argument("--backend", choices=("auto", "ray", "local"), default="auto",
+                    help="where the (agent, seed) jobs run: ray (an embedded local Ray, one job per core, or the "
+                         "cluster of --ray-address), local (one after the other here); auto: ray if installed")
+    ex.add_argument("--ray-address", default=None, metavar="HOST:PORT",
+                    help="an existing Ray cluster's head (default: $RAY_ADDRESS, else a local Ray)")
+    ex.add_argument("--retries", type=non_negative_int, default=1,
+                    help="reruns of a Ray job whose worker died (it resumes from last.pt; default 1)")
+    ex.add_argument("--no-progress", action="store_true", help="no progress display")
     ex.set_defaults(func=cmd_experiment)
 
     demo = sub.add_parser("demo", help="the most complete thing drl_nav does so far, over real ROS")

@@ -2,75 +2,127 @@
 
     DIR/runs/<agent>/seed_<S>/        one training run each (``python -m drl_nav train``)
     DIR/eval/seed_<S>/<agent>/        the evaluation of that run (``python -m drl_nav evaluate``)
-    DIR/experiment.json, .md          per agent and world: mean and sd over seeds of each metric
+    DIR/experiment.json, .md          per agent and world: mean and sd over seeds of each metric, and the jobs
+                                      that failed (named, never silently left out)
+
+The (agent, seed) jobs run on a backend: ``ray`` (default where Ray is installed: an embedded local Ray with one
+job per core, or a cluster with ``ray_address`` / ``RAY_ADDRESS``; :mod:`drl_nav.experiment_ray`) or ``local``
+(one job after the other in this process).  Finished runs and evaluations are reused by every later call, and an
+interrupted run resumes from its ``last.pt``.
 """
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .eval.evaluate import evaluate
-from .training import train_from_cli
+from .experiment_jobs import (  # noqa: F401  (cached_metrics: re-exported)
+    ExperimentJob,
+    ExperimentSettings,
+    cached_metrics,
+    evaluate_job,
+    run_progress,
+    train_job,
+)
+from .experiment_progress import DONE, EVALUATING, FAILED, TRAINING, ExperimentProgress
 
 SUMMARY_METRICS = ("success_rate", "collision_rate", "timeout_rate", "mean_return", "mean_steps", "spl")
+BACKENDS = ("auto", "ray", "local")
+"""``auto``: Ray when it is installed, else local."""
+
+
+class ExperimentError(RuntimeError):
+    """Some jobs failed; the files hold the others' table and the failures by name."""
 
 
 def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds: str = "test1,test2,test3",
                    epochs: Optional[int] = None, epoch_steps: Optional[int] = None,
                    config_path: Optional[str] = None, episodes: Optional[int] = None,
-                   jobs: Optional[int] = 1) -> Dict[str, dict]:
+                   jobs: Optional[int] = 1, backend: str = "auto", ray_address: Optional[str] = None,
+                   retries: int = 1, num_cpus: Optional[int] = None, progress: bool = True,
+                   print_table: bool = True) -> Dict[str, dict]:
     """Train each agent with each seed (resuming finished or interrupted runs), evaluate, aggregate.
 
     A run whose checkpoint was already evaluated with the same worlds and episodes is not evaluated again, so
-    seeds and agents can be run by separate processes and aggregated by a last call over all of them.
-    ``jobs``: worker processes of each evaluation (0 or None: one per core)."""
-    per_seed: Dict[int, dict] = {}
-    for seed in seeds:
-        per_seed[seed] = {}
-        for agent in agents:
-            run_dir = os.path.join(out, "runs", agent, "seed_%d" % seed)
-            train_from_cli(agent=agent, world="train", seed=seed, out=run_dir, epochs=epochs,
-                           epoch_steps=epoch_steps, resume=True, config_path=config_path, progress=False)
-            eval_dir = os.path.join(out, "eval", "seed_%d" % seed, agent)
-            metrics = cached_metrics(eval_dir, [run_dir], worlds, episodes)
-            if metrics is None:
-                metrics = evaluate([run_dir], worlds=worlds, episodes=episodes, out=eval_dir, baseline=False,
-                                   progress=False, print_table=False, jobs=jobs)
-                with open(os.path.join(eval_dir, "evaluated.json"), "w") as handle:
-                    json.dump(_eval_key([run_dir], worlds, episodes), handle)
-            per_seed[seed].update(metrics)
+    seeds and agents can be run by separate calls and aggregated by a last call over all of them.
+    ``jobs``: worker processes of each evaluation on the local backend (0 or None: one per core; on Ray each
+    evaluation is one process).  ``retries``: how often Ray reruns a job whose worker died.  Raises
+    :class:`ExperimentError` after writing the files if any job failed.
+    """
+    if backend not in BACKENDS:
+        raise ValueError("backend must be one of %s, got '%s'" % (", ".join(BACKENDS), backend))
+    if backend == "auto":
+        backend = "ray" if ray_address or importlib.util.find_spec("ray") is not None else "local"
+    out = os.path.abspath(out)
+    settings = ExperimentSettings(out=out, worlds=_absolute_worlds(worlds), epochs=epochs, epoch_steps=epoch_steps,
+                                  config_path=os.path.abspath(config_path) if config_path else None,
+                                  episodes=episodes, eval_jobs=1 if backend == "ray" else (jobs or 0))
+    job_list = [ExperimentJob(agent, int(seed)) for seed in seeds for agent in agents]
+    display = ExperimentProgress([j.name for j in job_list], epochs=epochs, enabled=progress)
+    try:
+        if backend == "ray":
+            from .experiment_ray import run_jobs_on_ray
+
+            results = run_jobs_on_ray(job_list, settings, display, address=ray_address, retries=retries,
+                                      num_cpus=num_cpus)
+        else:
+            results = run_jobs_locally(job_list, settings, display)
+    finally:
+        display.close()
+    per_seed: Dict[int, dict] = {int(s): {} for s in seeds}
+    failed: List[dict] = []
+    for job in job_list:
+        metrics, error = results.get(job.name, (None, "not run"))
+        if error is not None:
+            failed.append({"job": job.name, "agent": job.agent, "seed": job.seed, "error": error})
+        else:
+            per_seed[job.seed].update(metrics)
     summary = summarise(per_seed)
+    os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "experiment.json"), "w") as handle:
-        json.dump({"seeds": list(seeds), "agents": list(agents), "summary": summary}, handle, indent=2)
-    text = format_summary(summary, seeds)
+        json.dump({"seeds": list(seeds), "agents": list(agents), "summary": summary, "failed": failed}, handle,
+                  indent=2)
+    text = format_summary(summary, seeds, failed)
     with open(os.path.join(out, "experiment.md"), "w") as handle:
         handle.write(text)
-    print(text)
+    if print_table:
+        print(text)
+    if failed:
+        raise ExperimentError("%d of %d jobs failed (%s); run the same command again to resume them"
+                              % (len(failed), len(job_list), "; ".join("%s: %s" % (f["job"], f["error"])
+                                                                      for f in failed)))
     return summary
 
 
-def _eval_key(models: Sequence[str], worlds: str, episodes: Optional[int]) -> dict:
-    """What an evaluation depends on: the checkpoints (by modification time), the worlds and the episodes."""
-    stamps = {}
-    for run_dir in models:
-        path = os.path.join(run_dir, "checkpoints", "best.pt")
-        stamps[run_dir] = os.path.getmtime(path) if os.path.exists(path) else None
-    return {"models": stamps, "worlds": worlds, "episodes": episodes}
+def run_jobs_locally(jobs: Sequence[ExperimentJob], settings: ExperimentSettings,
+                     display: ExperimentProgress) -> Dict[str, tuple]:
+    """One job after the other in this process; a job's exception is reported by name, the others still run."""
+    results: Dict[str, tuple] = {}
+    for job in jobs:
+        stage = "train"
+        try:
+            display.set_state(job.name, TRAINING)
+            train_job(job, settings)
+            display.set_epoch(job.name, run_progress(job.run_dir(settings)))
+            stage = "evaluate"
+            display.set_state(job.name, EVALUATING)
+            results[job.name] = (evaluate_job(job, settings), None)
+            display.set_state(job.name, DONE)
+        except KeyboardInterrupt:
+            raise
+        except Exception as error:  # reported by name with the table of the others
+            message = "%s: %s: %s" % (stage, type(error).__name__, error)
+            results[job.name] = (None, message)
+            display.set_state(job.name, FAILED, message)
+    return results
 
 
-def cached_metrics(eval_dir: str, models: Sequence[str], worlds: str, episodes: Optional[int]) -> Optional[dict]:
-    """The metrics of an earlier evaluation of exactly these checkpoints, worlds and episodes, else None."""
-    try:
-        with open(os.path.join(eval_dir, "evaluated.json")) as handle:
-            if json.load(handle) != _eval_key(models, worlds, episodes):
-                return None
-        with open(os.path.join(eval_dir, "metrics.json")) as handle:
-            return json.load(handle)
-    except (OSError, ValueError):
-        return None
+def _absolute_worlds(worlds: str) -> str:
+    """World YAML paths made absolute (workers may run elsewhere); shipped world names unchanged."""
+    return ",".join(os.path.abspath(w) if os.path.exists(w) else w for w in worlds.split(",") if w)
 
 
 def summarise(per_seed: Dict[int, dict]) -> Dict[str, dict]:
@@ -96,7 +148,7 @@ def _mean_sd(m: dict, key: str, scale: float = 1.0, fmt: str = "%.0f") -> str:
     return (fmt + " ± " + fmt) % (mean * scale, sd * scale)
 
 
-def format_summary(summary: Dict[str, dict], seeds: Sequence[int]) -> str:
+def format_summary(summary: Dict[str, dict], seeds: Sequence[int], failed: Sequence[dict] = ()) -> str:
     lines = ["| agent | world | success | collisions | mean return | SPL |", "|---|---|---|---|---|---|"]
     for agent, worlds in summary.items():
         for world, m in worlds.items():
@@ -105,4 +157,8 @@ def format_summary(summary: Dict[str, dict], seeds: Sequence[int]) -> str:
                 _mean_sd(m, "mean_return", 1, "%.1f"), _mean_sd(m, "spl", 1, "%.2f")))
     lines.append("")
     lines.append("Mean ± sd over seeds %s." % ", ".join(str(s) for s in seeds))
+    if failed:
+        lines.append("")
+        lines.append("Failed jobs, not in the table (run the command again to resume them):")
+        lines.extend("- %s: %s" % (f["job"], f["error"]) for f in failed)
     return "\n".join(lines) + "\n"

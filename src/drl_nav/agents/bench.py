@@ -9,6 +9,8 @@ side; ``speedup_vs_naive`` compares CPU-time rates.
 """
 from __future__ import annotations
 
+import os
+import tempfile
 import time
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
@@ -153,4 +155,62 @@ def format_results(results: Dict[str, Dict[str, float]]) -> str:
             name, r["updates_per_s"], r["updates_per_s_best"], r["updates_per_s_cpu"],
             "%.3f" % r["infer_ms"] if "infer_ms" in r else "-",
             "%.2fx" % r["speedup_vs_naive"] if "speedup_vs_naive" in r else "-"))
+    walls = {name: r for name, r in results.items() if "wall_s_per_100k_steps" in r}
+    if walls:
+        lines += ["", "%-26s %14s %14s %9s" % ("training run", "s/100k recipe", "s/100k fast", "speed-up")]
+        for name, r in walls.items():
+            lines.append("%-26s %14.0f %14.0f %8.2fx" % (name, r["wall_s_per_100k_steps"],
+                                                         r["wall_s_per_100k_steps_fast"], r["wall_speedup_fast"]))
     return "\n".join(lines)
+
+
+FAST_RECIPE = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "config",
+                                            "fast.yaml"))
+"""The fast training setting (agent and trainer overrides of the recipe), docs/performance.md."""
+
+
+def fast_overrides(path: str = FAST_RECIPE) -> Dict[str, Dict[str, Any]]:
+    """The ``agent`` and ``trainer`` sections of the fast recipe."""
+    from drl_nav.training import load_recipe
+
+    recipe = load_recipe(path)
+    return {"agent": dict(recipe.get("agent") or {}), "trainer": dict(recipe.get("trainer") or {})}
+
+
+def training_wall_s(agent: str, overrides: Dict[str, Dict[str, Any]], epochs: int = 3, steps_per_epoch: int = 1000,
+                    start_steps: int = 200, world: str = "train", seed: int = 0) -> float:
+    """Wall seconds of a real ``epochs`` x ``steps_per_epoch`` training run (evaluation included), updates from
+    env step ``start_steps`` on; the epoch's evaluation and selection episodes are the recipe's, scaled to the
+    shorter epoch (10 and 50 per 5000 steps), so evaluation weighs what it weighs in a real run."""
+    from drl_nav.agents.trainer import Trainer
+    from drl_nav.config import build_config
+    from drl_nav.env import NavEnv
+
+    recipe = TrainerConfig()
+    scale = steps_per_epoch / recipe.steps_per_epoch
+    agent_config = build_config(AgentConfig, dict(overrides.get("agent", {}), agent=agent, start_steps=start_steps),
+                                source="agent")
+    trainer_values = dict(overrides.get("trainer", {}), epochs=epochs, steps_per_epoch=steps_per_epoch, seed=seed,
+                          eval_episodes=max(1, round(recipe.eval_episodes * scale)),
+                          select_episodes=max(1, round(recipe.select_episodes * scale)), progress=False)
+    trainer_config = build_config(TrainerConfig, trainer_values, source="trainer")
+    with tempfile.TemporaryDirectory(prefix="drl_nav-bench-") as run_dir:
+        trainer = Trainer(agent_config, trainer_config, lambda: NavEnv.from_world(world, seed=seed), run_dir)
+        start = time.perf_counter()
+        trainer.run()
+        return time.perf_counter() - start
+
+
+def bench_training_wall(agents: Sequence[str] = AGENT_NAMES, epochs: int = 3, steps_per_epoch: int = 1000,
+                        fast_recipe: str = FAST_RECIPE) -> Dict[str, Dict[str, float]]:
+    """Per agent: ``wall_s_per_100k_steps`` of the recipe's setting and ``wall_s_per_100k_steps_fast`` of the fast
+    one, measured one after the other in this call (see :func:`training_wall_s`), and their ratio."""
+    fast = fast_overrides(fast_recipe)
+    per_100k = 1e5 / (epochs * steps_per_epoch)
+    results: Dict[str, Dict[str, float]] = {}
+    for agent in agents:
+        today = training_wall_s(agent, {}, epochs, steps_per_epoch) * per_100k
+        quick = training_wall_s(agent, fast, epochs, steps_per_epoch) * per_100k
+        results[agent] = {"wall_s_per_100k_steps": today, "wall_s_per_100k_steps_fast": quick,
+                          "wall_speedup_fast": today / quick, "wall_bench_steps": epochs * steps_per_epoch}
+    return results

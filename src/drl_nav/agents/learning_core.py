@@ -104,6 +104,7 @@ class LearningCore:
         self._losses: Dict[str, List[float]] = {"critic": [], "actor": [], "q": []}
         self._train_outcomes: List[str] = []
         self._epoch_start = self._train_end = time.perf_counter()
+        self._uncounted_since: Optional[float] = None  # end of an epoch whose evaluation overlaps the next one
         self._epoch_env_steps = 0
 
     # -------------------------------------------------------------------------------------------------- setup
@@ -142,6 +143,9 @@ class LearningCore:
         self.epoch_updates = []
         self._epoch_env_steps = 0
         self._epoch_start = time.perf_counter()
+        if self._uncounted_since is not None:  # waiting for an overlapped evaluation, checkpoints: the run's time
+            self.wall_time += self._epoch_start - self._uncounted_since
+            self._uncounted_since = None
 
     def explore(self, obs: np.ndarray) -> np.ndarray:
         """The action to take in ``obs`` while training: uniform random for ``start_steps``, then the policy
@@ -184,6 +188,7 @@ class LearningCore:
         self._train_end = time.perf_counter()
         train_time = max(self._train_end - self._epoch_start, 1e-9)
         self.wall_time += train_time
+        self._uncounted_since = self._train_end
         self.epoch += 1
         row = {"epoch": self.epoch, "env_steps": self.env_steps, "updates": self.learner.total_it,
                "train_episodes": len(self._train_outcomes),
@@ -204,6 +209,7 @@ class LearningCore:
         row = dict(snapshot.row)
         if not overlapped:
             self.wall_time += time.perf_counter() - self._train_end
+            self._uncounted_since = None
             row["wall_time_s"] = self.wall_time
         row.update({"R_epoch": evaluation.mean_return, **evaluation.rates(),
                     "eval_episode_length": evaluation.mean_length,
