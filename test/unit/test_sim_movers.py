@@ -296,3 +296,34 @@ def test_movers_that_cannot_be_placed_fail_the_reset_with_the_world_name(tmp_pat
     world = room(tmp_path, crowd)
     with pytest.raises(ResetError, match="room"):
         Simulator(world).reset(0)
+
+
+@pytest.mark.parametrize("world", ["test4", "crossing"])
+def test_compiled_and_numpy_movers_move_alike_bit_for_bit(world, monkeypatch):
+    monkeypatch.delenv(_raycast_c.PURE_PYTHON_ENV, raising=False)
+    if _raycast_c.movers_functions() is None:
+        pytest.skip("libdrl_nav_raycast.so with drl_nav_movers_step not built (make setup)")
+
+    def run(pure):
+        if pure:
+            monkeypatch.setenv(_raycast_c.PURE_PYTHON_ENV, "1")
+        else:
+            monkeypatch.delenv(_raycast_c.PURE_PYTHON_ENV, raising=False)
+        sim = Simulator(World.load(world), rng=np.random.default_rng(3))
+        sim.reset(7)
+        assert (sim.movers._step_c is None) == pure
+        sim.set_command(0.5, 0.4)
+        shapes, velocities, contacts = [], [], []
+        for k in range(600):
+            sim.tick()
+            if sim.in_contact and k % 50 == 0:
+                sim.set_command(0.5, -0.4)
+            shapes.append(sim.movers.shapes.copy())
+            velocities.append(sim.movers.velocity.copy())
+            contacts.append(sim.in_contact)
+        return np.array(shapes), np.array(velocities), contacts
+
+    compiled, numpy_path = run(False), run(True)
+    np.testing.assert_array_equal(compiled[0], numpy_path[0])
+    np.testing.assert_array_equal(compiled[1], numpy_path[1])
+    assert compiled[2] == numpy_path[2]

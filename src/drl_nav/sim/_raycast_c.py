@@ -33,6 +33,7 @@ _CHECKOUT = Path(__file__).resolve().parents[3]
 _log = logging.getLogger(__name__)
 _loaded: List[Optional[Callable]] = []  # memo: [the C function or None], filled on first use
 _loaded_shapes: List[Optional[Callable]] = [None]  # drl_nav_cast_shapes of the library _load found, if any
+_loaded_movers: List[Optional[Callable]] = [None]  # (movers_step, movers_steer, movers_overlap_disc), if any
 
 
 def candidate_paths() -> List[str]:
@@ -70,26 +71,50 @@ def _load() -> Optional[Callable]:
         # t_max, resolution, max_range, out
         function.argtypes = [grid, i, i, d, d, d, d, vector, vector, i, d, d, d, out]
         function.restype = ctypes.c_int
-        _loaded_shapes[0] = _shapes_function(library, vector, out)
+        _loaded_shapes[0] = _shapes_function(library)
+        _loaded_movers[0] = _movers_function(library)
         _log.debug("ray casting with %s", path)
         return function
     _log.debug("%s not found; ray casting with numpy", LIBRARY_NAME)
     return None
 
 
-def _shapes_function(library: ctypes.CDLL, vector: type, out: type) -> Optional[Callable]:
+def _shapes_function(library: ctypes.CDLL) -> Optional[Callable]:
     """``drl_nav_cast_shapes`` of ``library``, or None in a library built before it existed."""
     try:
         function = library.drl_nav_cast_shapes
     except AttributeError:
         _log.debug("%s has no drl_nav_cast_shapes (rebuild it); movers are cast with numpy", LIBRARY_NAME)
         return None
-    shapes = ndpointer(np.float64, ndim=2, flags="C_CONTIGUOUS")
-    d, i = ctypes.c_double, ctypes.c_int
-    # x, y, cos_heading, sin_heading, beam_cos, beam_sin, n, shapes, n_shapes, max_range, ranges
-    function.argtypes = [d, d, d, d, vector, vector, i, shapes, i, d, out]
+    p, d, i = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
+    # x, y, cos_heading, sin_heading, beam_cos, beam_sin, n, shapes, n_shapes, max_range, ranges; the
+    # arrays as addresses (float64, C order: RayCaster.cast_shapes checks), which saves ndpointer's checks
+    function.argtypes = [d, d, d, d, p, p, i, p, i, d, p]
     function.restype = None
     return function
+
+
+def _movers_function(library: ctypes.CDLL) -> Optional[tuple]:
+    """``drl_nav_movers_step``, ``_steer`` and ``_overlap_disc`` of ``library`` (arrays passed as
+    addresses), or None in a library built before them."""
+    try:
+        step, steer, overlap = (library.drl_nav_movers_step, library.drl_nav_movers_steer,
+                                library.drl_nav_movers_overlap_disc)
+    except AttributeError:
+        _log.debug("%s has no drl_nav_movers_step (rebuild it); movers move with numpy", LIBRARY_NAME)
+        return None
+    p, d, i = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
+    # shapes, velocity, n, discs, m, region, blocked, clearance_lb, height, width, res, gox, goy, dt,
+    # was_blocked, work, robot_x, robot_y, robot_radius
+    step.argtypes = [p, p, i, p, i, p, p, p, i, i, d, d, d, d, p, p, d, d, d]
+    step.restype = ctypes.c_int
+    # shapes, velocity, targets, speed, turn_rate, heading, patrol_lo, patrol_hi, walk_lo, walk_hi, noise,
+    # params, dt, arrived
+    steer.argtypes = [p, p, p, p, p, p, i, i, i, i, p, p, d, p]
+    steer.restype = ctypes.c_int
+    overlap.argtypes = [p, i, d, d, d]  # shapes, n, x, y, radius
+    overlap.restype = ctypes.c_int
+    return step, steer, overlap
 
 
 def cast_function() -> Optional[Callable]:
@@ -106,3 +131,11 @@ def cast_shapes_function() -> Optional[Callable]:
     if cast_function() is None:
         return None
     return _loaded_shapes[0]
+
+
+def movers_functions() -> Optional[tuple]:
+    """``(drl_nav_movers_step, drl_nav_movers_steer, drl_nav_movers_overlap_disc)`` of the library (see
+    raycast.c), or None: not found, too old, or numpy forced."""
+    if cast_function() is None:
+        return None
+    return _loaded_movers[0]

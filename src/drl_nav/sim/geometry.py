@@ -111,7 +111,8 @@ def rounded_box_hits_grid(blocked: np.ndarray, resolution: float, origin_xy, cx:
     ddx = np.maximum(np.maximum(cols - (gx + bx), (gx - bx) - (cols + 1)), 0.0)
     ddy = np.maximum(np.maximum(rows - (gy + by), (gy - by) - (rows + 1)), 0.0)
     if radius > 0.0:
-        return bool((ddx * ddx + ddy * ddy < (radius / res) ** 2).any())
+        rr = radius / res
+        return bool((ddx * ddx + ddy * ddy < rr * rr).any())
     inside_x = (cols < gx + bx) & (cols + 1 > gx - bx)
     inside_y = (rows < gy + by) & (rows + 1 > gy - by)
     return bool((inside_x & inside_y).any())

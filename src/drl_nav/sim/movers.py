@@ -23,6 +23,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ._raycast_c import movers_functions
 from .geometry import rounded_box_hits_grid
 
 Region = Tuple[float, float, float, float]
@@ -211,6 +212,11 @@ class MovingObstacles:
         # Lower bounds of the gaps (m) that let a tick skip the collision tests (see step).
         self._static_slack = np.full(n, -np.inf)
         self._dynamic_slack = -np.inf
+        compiled = movers_functions()
+        self._step_c = self._steer_c = self._overlap_c = None
+        if compiled is not None:
+            self._step_c, self._steer_c, self._overlap_c = compiled
+            self._bind_compiled_step()
 
     # ------------------------------------------------------------------ queries
     @property
@@ -219,7 +225,9 @@ class MovingObstacles:
         return self.shapes[:, :2].copy()
 
     def overlaps_disc(self, x: float, y: float, radius: float) -> bool:
-        """Does a disc of ``radius`` m at (x, y) overlap a mover (touching counts)?"""
+        """Does a disc of ``radius`` m at (x, y) overlap a mover?"""
+        if self._overlap_c is not None:
+            return bool(self._overlap_c(self._c_shapes_address, self.count, x, y, radius))
         dx = np.maximum(np.abs(self.shapes[:, 0] - x) - self._half[:, 0], 0.0)
         dy = np.maximum(np.abs(self.shapes[:, 1] - y) - self._half[:, 1], 0.0)
         reach = self._radius + radius
@@ -254,6 +262,8 @@ class MovingObstacles:
         contact out (:meth:`_static_slack_of`, :meth:`_refresh_dynamic_slack`); skipping them
         changes nothing but the time taken.
         """
+        if self._step_c is not None:
+            return self._step_compiled(robot_x, robot_y, robot_radius)
         previous = self._robot_xy
         robot_step = math.inf if previous is None else math.hypot(robot_x - previous[0], robot_y - previous[1])
         self._robot_xy = (robot_x, robot_y)
@@ -293,17 +303,62 @@ class MovingObstacles:
             self._dynamic_slack -= need
         return robot_hit
 
+    def _bind_compiled_step(self) -> None:
+        """Keep the arrays ``drl_nav_movers_step`` works on, and their addresses (they stay in place)."""
+        static = self.static
+        self._c_blocked = np.ascontiguousarray(static.blocked, dtype=np.uint8)
+        self._c_clearance = np.ascontiguousarray(static.clearance_lb, dtype=np.float64)
+        self._c_region = np.array(self.region, dtype=np.float64)
+        self._c_was_blocked = np.zeros(self.count, dtype=np.uint8)
+        self._c_arrived = np.zeros(self.count, dtype=np.uint8)
+        self._c_work = np.zeros(4 * self.count)
+        walkers = self._walkers.stop - self._walkers.start
+        self._c_noise = np.zeros((2, walkers))
+        cfg = self.config
+        self._c_params = np.array([cfg.turn_noise, cfg.speed_noise, cfg.turn_rate_max, cfg.speed_range[0],
+                                   cfg.speed_range[1], self._sqrt_dt], dtype=np.float64)
+        self.velocity = np.ascontiguousarray(self.velocity)
+        height, width = self._c_blocked.shape
+        self._c_steer_args = (
+            self.shapes.ctypes.data, self.velocity.ctypes.data, self._targets.ctypes.data, self._speed.ctypes.data,
+            self._turn_rate.ctypes.data, self._heading.ctypes.data, self._patrol.start, self._patrol.stop,
+            self._walkers.start, self._walkers.stop, self._c_noise.ctypes.data, self._c_params.ctypes.data, self.dt,
+            self._c_arrived.ctypes.data)
+        self._c_has_walkers = walkers > 0
+        self._c_steers = walkers > 0 or self._patrol.stop > self._patrol.start
+        self._c_shapes_address = self.shapes.ctypes.data
+        self._c_args = (
+            self.shapes.ctypes.data, self.velocity.ctypes.data, self.count, self._discs.ctypes.data,
+            self._discs.shape[0], self._c_region.ctypes.data, self._c_blocked.ctypes.data,
+            self._c_clearance.ctypes.data, height, width, float(static.resolution), float(static.origin_xy[0]),
+            float(static.origin_xy[1]), self.dt, self._c_was_blocked.ctypes.data, self._c_work.ctypes.data)
+
+    def _step_compiled(self, robot_x: float, robot_y: float, robot_radius: float) -> bool:
+        """:meth:`step` in raycast.c: the same decisions as the numpy path, bit for bit."""
+        if self._c_has_walkers:
+            self.rng.standard_normal(out=self._c_noise)
+        if self._c_steers and self._steer_c(*self._c_steer_args):
+            for k in np.flatnonzero(self._c_arrived):
+                self._advance_route(k, self._direction[k])
+        result = self._step_c(*self._c_args, robot_x, robot_y, robot_radius)
+        if result > 1:  # some were blocked
+            self._turn_along_route(np.flatnonzero(self._c_was_blocked))
+        return bool(result & 1)
+
     def _static_conflict(self, k: int, x: float, y: float) -> bool:
         """Would mover ``k`` at (x, y) leave its region or overlap a keep-out disc, a wall or a box?"""
+        # The same operations as _conflicts and raycast.c's mover_conflict, so all decide alike.
         hx, hy, r = float(self.shapes[k, 2]), float(self.shapes[k, 3]), float(self.shapes[k, 4])
+        ext_x, ext_y = hx + r, hy + r
         xmin, ymin, xmax, ymax = self.region
-        if x - hx - r < xmin or x + hx + r > xmax or y - hy - r < ymin or y + hy + r > ymax:
+        if x - ext_x < xmin or x + ext_x > xmax or y - ext_y < ymin or y + ext_y > ymax:
             return True
-        for cx, cy, reach in self._discs[:-1]:
+        for cx, cy, radius in self._discs[:-1]:
             dx = max(abs(x - cx) - hx, 0.0)
             dy = max(abs(y - cy) - hy, 0.0)
             d2 = dx * dx + dy * dy
-            if d2 < (r + reach) ** 2 or d2 == 0.0:
+            reach = r + radius
+            if d2 < reach * reach or d2 == 0.0:
                 return True
         static = self.static
         res = static.resolution
@@ -376,9 +431,10 @@ class MovingObstacles:
             speed = self._speed[w]
             speed += cfg.speed_noise * noise[1]
             np.clip(speed, cfg.speed_range[0], cfg.speed_range[1], out=speed)
-            velocity = self.velocity[w]
-            velocity[:, 0] = speed * np.cos(heading)
-            velocity[:, 1] = speed * np.sin(heading)
+            # math.cos and math.sin are the C library's, as in raycast.c (numpy's may round differently).
+            for k in range(w.start, w.stop):
+                self.velocity[k, 0] = self._speed[k] * math.cos(self._heading[k])
+                self.velocity[k, 1] = self._speed[k] * math.sin(self._heading[k])
 
     def _advance_route(self, k: int, direction: int) -> None:
         """Aim mover ``k`` at the next waypoint of its route, going ``direction`` (+1 or -1)."""
@@ -395,23 +451,33 @@ class MovingObstacles:
         self._targets[k] = route[index]
 
     def _turn(self, movers: np.ndarray) -> None:
-        """Blocked movers turn: reflect the blocked velocity components, or turn back along the route."""
+        """Blocked movers in turn (each sees the moves decided before it) slide along the one free axis,
+        if there is one, and reflect the blocked velocity components (both when only the diagonal move
+        is blocked); then patrol movers turn back along their route."""
         dt = self.dt
         current = self.shapes[:, :2]
-        vel = self.velocity[movers]
-        only_x = current[movers].copy()
-        only_x[:, 0] += vel[:, 0] * dt
-        only_y = current[movers].copy()
-        only_y[:, 1] += vel[:, 1] * dt
-        blocked_x, _ = self._conflicts(movers, only_x, current)
-        blocked_y, _ = self._conflicts(movers, only_y, current)
-        neither = ~(blocked_x | blocked_y)  # only the diagonal move is blocked: turn straight back
-        flip_x = blocked_x | neither
-        flip_y = blocked_y | neither
-        vel[flip_x, 0] *= -1.0
-        vel[flip_y, 1] *= -1.0
-        self.velocity[movers] = vel
-        for j, k in enumerate(movers):
+        for k in movers:
+            one = np.array([k])
+            only_x = current[one].copy()
+            only_x[0, 0] += self.velocity[k, 0] * dt
+            only_y = current[one].copy()
+            only_y[0, 1] += self.velocity[k, 1] * dt
+            blocked_x = bool(self._conflicts(one, only_x, current)[0][0])
+            blocked_y = bool(self._conflicts(one, only_y, current)[0][0])
+            if blocked_x and not blocked_y:
+                current[k, 1] = only_y[0, 1]
+            elif blocked_y and not blocked_x:
+                current[k, 0] = only_x[0, 0]
+            neither = not (blocked_x or blocked_y)
+            if blocked_x or neither:
+                self.velocity[k, 0] = -self.velocity[k, 0]
+            if blocked_y or neither:
+                self.velocity[k, 1] = -self.velocity[k, 1]
+        self._turn_along_route(movers)
+
+    def _turn_along_route(self, movers: np.ndarray) -> None:
+        """After the reflection: patrol movers turn back along their route, walkers take the new heading."""
+        for k in movers:
             if self.motions[k] == _PATROL:
                 # Back to the waypoint it came from, and on along the route the other way.
                 self._target_index[k] -= self._direction[k]
@@ -420,7 +486,7 @@ class MovingObstacles:
                 self._direction[k] = -self._direction[k]
                 self._targets[k] = self.routes[k][self._target_index[k]]
             elif self.motions[k] == _WALK:
-                self._heading[k] = math.atan2(vel[j, 1], vel[j, 0])
+                self._heading[k] = math.atan2(self.velocity[k, 1], self.velocity[k, 0])
 
     def _conflicts(self, movers: np.ndarray, xy: np.ndarray, others: np.ndarray,
                    static: bool = True) -> Tuple[np.ndarray, np.ndarray]:

@@ -129,9 +129,16 @@ void drl_nav_cast_shapes(double x, double y, double cos_heading, double sin_head
                     t = -b - sqrt(disc);
                 }
             } else {
+                /* A beam that misses the box's circumscribed circle (slightly enlarged, so that
+                 * rounding never drops a grazing hit) misses the box: skip the slab divisions. */
+                const double mx = x - s[0], my = y - s[1];
+                const double b = mx * dx + my * dy;
+                const double c = mx * mx + my * my - ((s[2] * s[2] + s[3] * s[3]) * (1.0 + 1e-9) + 1e-12);
                 const double xmin = s[0] - s[2], xmax = s[0] + s[2];
                 const double ymin = s[1] - s[3], ymax = s[1] + s[3];
                 double near = -INFINITY, far = INFINITY;
+                if (c > 0.0 && (b >= 0.0 || b * b - c < 0.0))
+                    continue;
                 if (dx != 0.0) {
                     const double t1 = (xmin - x) / dx, t2 = (xmax - x) / dx;
                     near = t1 < t2 ? t1 : t2;
@@ -156,4 +163,210 @@ void drl_nav_cast_shapes(double x, double y, double cos_heading, double sin_head
         }
         ranges[i] = best;
     }
+}
+
+/* ------------------------------------------------------------------------------------------------
+ * One tick of the movers (drl_nav.sim.movers.MovingObstacles.step after steering), in the same
+ * library so that one build serves both.  The numpy path there makes the same decisions with the
+ * same floating-point operations; these are the exact tests it runs.
+ * ---------------------------------------------------------------------------------------------- */
+
+/* _pair_hits of movers.py for one pair: rounded boxes (x, y, hx, hy, r) overlap or touch. */
+static int rounded_boxes_hit(double x, double y, double hx, double hy, double r, double ox, double oy, double ohx,
+                             double ohy, double orr)
+{
+    double dx = fabs(x - ox) - (hx + ohx), dy = fabs(y - oy) - (hy + ohy), reach = r + orr, d2;
+    dx = dx > 0.0 ? dx : 0.0;
+    dy = dy > 0.0 ? dy : 0.0;
+    d2 = dx * dx + dy * dy;
+    return d2 < reach * reach || d2 == 0.0;
+}
+
+/* geometry.rounded_box_hits_grid: the rounded box overlaps a blocked square (or leaves the grid). */
+static int rounded_box_hits_grid(const uint8_t *blocked, int height, int width, double res, double gox, double goy,
+                                 double cx, double cy, double hx, double hy, double radius)
+{
+    const double x0 = (cx - hx - radius - gox) / res, x1 = (cx + hx + radius - gox) / res;
+    const double y0 = (cy - hy - radius - goy) / res, y1 = (cy + hy + radius - goy) / res;
+    const int c_lo = (int)floor(x0), c_hi = (int)floor(x1), r_lo = (int)floor(y0), r_hi = (int)floor(y1);
+    const double gx = (cx - gox) / res, gy = (cy - goy) / res, bx = hx / res, by = hy / res;
+    const double rr = radius / res;
+    int row, col;
+    if (c_lo < 0 || r_lo < 0 || c_hi >= width || r_hi >= height)
+        return 1;
+    for (row = r_lo; row <= r_hi; ++row) {
+        for (col = c_lo; col <= c_hi; ++col) {
+            const double fc = (double)col, fr = (double)row;
+            if (!blocked[(long)row * width + col])
+                continue;
+            if (radius > 0.0) {
+                double ddx = fc - (gx + bx), ddy = fr - (gy + by);
+                const double ex = (gx - bx) - (double)(col + 1), ey = (gy - by) - (double)(row + 1);
+                ddx = ex > ddx ? ex : ddx;
+                ddy = ey > ddy ? ey : ddy;
+                ddx = ddx > 0.0 ? ddx : 0.0;
+                ddy = ddy > 0.0 ? ddy : 0.0;
+                if (ddx * ddx + ddy * ddy < rr * rr)
+                    return 1;
+            } else if (fc < gx + bx && (double)(col + 1) > gx - bx && fr < gy + by && (double)(row + 1) > gy - by) {
+                return 1;
+            }
+        }
+    }
+    return 0;
+}
+
+/*
+ * Does mover i (shape row s) at (x, y) leave the region, overlap a disc (keep-out discs, the robot
+ * last), a wall or box, or another mover j != i at the n positions in each of the n_sets arrays
+ * sets[k] (n x 2)?  *robot is set when it overlaps the last disc.
+ */
+static int mover_conflict(int i, double x, double y, const double *shapes, int n, const double *const *sets,
+                          int n_sets, const double *discs, int m, const double *region, const uint8_t *blocked,
+                          const double *clearance_lb, int height, int width, double res, double gox, double goy,
+                          int *robot)
+{
+    const double hx = shapes[5 * i + 2], hy = shapes[5 * i + 3], r = shapes[5 * i + 4];
+    const double ext_x = hx + r, ext_y = hy + r;
+    const double reach = hypot(hx, hy) + r;
+    int j, k, bad = 0, row, col;
+    for (j = 0; j < m; ++j) {
+        if (rounded_boxes_hit(x, y, hx, hy, r, discs[3 * j], discs[3 * j + 1], 0.0, 0.0, discs[3 * j + 2])) {
+            bad = 1;
+            if (j == m - 1)
+                *robot = 1;
+        }
+    }
+    for (k = 0; k < n_sets; ++k)
+        for (j = 0; j < n; ++j)
+            if (j != i && rounded_boxes_hit(x, y, hx, hy, r, sets[k][2 * j], sets[k][2 * j + 1], shapes[5 * j + 2],
+                                            shapes[5 * j + 3], shapes[5 * j + 4]))
+                bad = 1;
+    if (bad)
+        return 1;
+    if (x - ext_x < region[0] || x + ext_x > region[2] || y - ext_y < region[1] || y + ext_y > region[3])
+        return 1;
+    col = (int)floor((x - gox) / res);
+    row = (int)floor((y - goy) / res);
+    if (col >= 0 && col < width && row >= 0 && row < height && clearance_lb[(long)row * width + col] > reach)
+        return 0;
+    return rounded_box_hits_grid(blocked, height, width, res, gox, goy, x, y, hx, hy, r);
+}
+
+/*
+ * Move every mover by velocity * dt unless that overlaps something (mover_conflict, against the
+ * others both where they are and where they are going); a blocked mover slides along the axis whose
+ * single-axis move is free, if only one is, and reflects the velocity components whose single-axis
+ * moves are blocked (both when only the diagonal move is).
+ * shapes (n x 5: cx, cy, hx, hy, r) and velocity (n x 2) are updated in place; was_blocked[i] = 1
+ * for the movers that were blocked; work holds 4 n doubles.  The robot, the last of the m discs, is
+ * first set to (robot_x, robot_y, robot_radius).  Returns 2 * (movers blocked) + 1 when a mover
+ * ran into the robot, 2 * (movers blocked) else.
+ */
+int drl_nav_movers_step(double *shapes, double *velocity, int n, double *discs, int m, const double *region,
+                        const uint8_t *blocked, const double *clearance_lb, int height, int width, double res,
+                        double gox, double goy, double dt, uint8_t *was_blocked, double *work, double robot_x,
+                        double robot_y, double robot_radius)
+{
+    double *current = work, *proposed = work + 2 * n;
+    const double *sets[2];
+    int i, robot = 0, ignored = 0, n_blocked = 0;
+    discs[3 * (m - 1)] = robot_x;
+    discs[3 * (m - 1) + 1] = robot_y;
+    discs[3 * (m - 1) + 2] = robot_radius;
+    for (i = 0; i < n; ++i) {
+        current[2 * i] = shapes[5 * i];
+        current[2 * i + 1] = shapes[5 * i + 1];
+        proposed[2 * i] = shapes[5 * i] + velocity[2 * i] * dt;
+        proposed[2 * i + 1] = shapes[5 * i + 1] + velocity[2 * i + 1] * dt;
+    }
+    sets[0] = current;
+    sets[1] = proposed;
+    for (i = 0; i < n; ++i)
+        was_blocked[i] = (uint8_t)mover_conflict(i, proposed[2 * i], proposed[2 * i + 1], shapes, n, sets, 2, discs, m,
+                                                 region, blocked, clearance_lb, height, width, res, gox, goy, &robot);
+    for (i = 0; i < n; ++i) {
+        if (!was_blocked[i]) {
+            shapes[5 * i] = current[2 * i] = proposed[2 * i];
+            shapes[5 * i + 1] = current[2 * i + 1] = proposed[2 * i + 1];
+        }
+    }
+    /* Blocked movers in turn (each sees the moves decided before it): slide along the one free axis,
+     * if there is one, and reflect the blocked components (both when only the diagonal is blocked). */
+    for (i = 0; i < n; ++i) {
+        int bx, by;
+        if (!was_blocked[i])
+            continue;
+        ++n_blocked;
+        bx = mover_conflict(i, current[2 * i] + velocity[2 * i] * dt, current[2 * i + 1], shapes, n, sets, 1, discs, m,
+                            region, blocked, clearance_lb, height, width, res, gox, goy, &ignored);
+        by = mover_conflict(i, current[2 * i], current[2 * i + 1] + velocity[2 * i + 1] * dt, shapes, n, sets, 1, discs,
+                            m, region, blocked, clearance_lb, height, width, res, gox, goy, &ignored);
+        if (bx && !by)
+            shapes[5 * i + 1] = current[2 * i + 1] = current[2 * i + 1] + velocity[2 * i + 1] * dt;
+        else if (by && !bx)
+            shapes[5 * i] = current[2 * i] = current[2 * i] + velocity[2 * i] * dt;
+        if (bx || !(bx || by))
+            velocity[2 * i] = -velocity[2 * i];
+        if (by || !(bx || by))
+            velocity[2 * i + 1] = -velocity[2 * i + 1];
+    }
+    return 2 * n_blocked + robot;
+}
+
+/*
+ * Steering of one tick (MovingObstacles._steer): patrol movers [patrol_lo, patrol_hi) head for
+ * their target at their speed, landing on it when it is within one tick (arrived[i] = 1: the
+ * caller then aims them at the next waypoint); random walkers [walk_lo, walk_hi) take one bounded
+ * step of turn rate and speed from the standard normal draws noise (2 x n_walk: turn row, then
+ * speed row).  params: turn_noise, speed_noise, turn_rate_max, speed_min, speed_max, sqrt(dt).
+ * Returns the number of patrol movers that arrived.
+ */
+int drl_nav_movers_steer(const double *shapes, double *velocity, const double *targets, double *speed,
+                          double *turn_rate, double *heading, int patrol_lo, int patrol_hi, int walk_lo, int walk_hi,
+                          const double *noise, const double *params, double dt, uint8_t *arrived)
+{
+    const int n_walk = walk_hi - walk_lo;
+    int i, n_arrived = 0;
+    for (i = patrol_lo; i < patrol_hi; ++i) {
+        const double dx = targets[2 * i] - shapes[5 * i], dy = targets[2 * i + 1] - shapes[5 * i + 1];
+        const double dist = hypot(dx, dy);
+        const int arrive = dist <= speed[i] * dt;
+        const double scale = arrive ? 1.0 / dt : speed[i] / (dist > 1e-12 ? dist : 1e-12);
+        arrived[i] = (uint8_t)arrive;
+        n_arrived += arrive;
+        velocity[2 * i] = dx * scale;
+        velocity[2 * i + 1] = dy * scale;
+    }
+    for (i = walk_lo; i < walk_hi; ++i) {
+        const int k = i - walk_lo;
+        double turn = turn_rate[i] + params[0] * (noise[k] * params[5]);
+        double v = speed[i] + params[1] * (noise[n_walk + k] * params[5]);
+        turn = turn > -params[2] ? turn : -params[2];
+        turn = turn < params[2] ? turn : params[2];
+        v = v > params[3] ? v : params[3];
+        v = v < params[4] ? v : params[4];
+        turn_rate[i] = turn;
+        heading[i] += turn * dt;
+        speed[i] = v;
+        velocity[2 * i] = v * cos(heading[i]);
+        velocity[2 * i + 1] = v * sin(heading[i]);
+    }
+    return n_arrived;
+}
+
+/* MovingObstacles.overlaps_disc: does a disc of radius at (x, y) overlap one of n movers? */
+int drl_nav_movers_overlap_disc(const double *shapes, int n, double x, double y, double radius)
+{
+    int k;
+    for (k = 0; k < n; ++k) {
+        const double *s = shapes + 5 * k;
+        double dx = fabs(s[0] - x) - s[2], dy = fabs(s[1] - y) - s[3];
+        const double reach = s[4] + radius;
+        dx = dx > 0.0 ? dx : 0.0;
+        dy = dy > 0.0 ? dy : 0.0;
+        if (dx * dx + dy * dy < reach * reach)
+            return 1;
+    }
+    return 0;
 }

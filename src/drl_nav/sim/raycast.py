@@ -89,6 +89,7 @@ class RayCaster:
         n = self.beam_angles.size
         self._cos = np.cos(self.beam_angles)
         self._sin = np.sin(self.beam_angles)
+        self._cos_address, self._sin_address = self._cos.ctypes.data, self._sin.ctypes.data
         coarse = np.arange(int(np.ceil(self._t_max)) + 2, dtype=np.float64)
         # Pad the coarse count to a multiple of 8 so rows can be scanned as uint64 words.
         coarse = np.arange(coarse.size + (-coarse.size) % 8, dtype=np.float64)
@@ -148,8 +149,14 @@ class RayCaster:
             return ranges
         if self._cast_shapes_c is None:
             return cast_shapes_numpy(x, y, heading, self._cos, self._sin, shapes, self.max_range, ranges)
-        self._cast_shapes_c(x, y, math.cos(heading), math.sin(heading), self._cos, self._sin, self.beam_angles.size,
-                            shapes, shapes.shape[0], self.max_range, ranges)
+        for array in (shapes, ranges):
+            if array.dtype != np.float64 or not array.flags.c_contiguous:
+                raise ValueError("cast_shapes needs C-ordered float64 shapes and ranges")
+        if ranges.shape != (self.beam_angles.size,) or shapes.ndim != 2 or shapes.shape[1] != 5:
+            raise ValueError("cast_shapes needs (n, 5) shapes and one range per beam")
+        self._cast_shapes_c(x, y, math.cos(heading), math.sin(heading), self._cos_address, self._sin_address,
+                            self.beam_angles.size, shapes.ctypes.data, shapes.shape[0], self.max_range,
+                            ranges.ctypes.data)
         return ranges
 
     def _cast_numpy(self, x: float, y: float, heading: float) -> np.ndarray:
