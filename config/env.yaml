@@ -3,6 +3,8 @@
 auto_reset: true            # call reset_world to start each episode (false on a real robot)
 max_episodes: 0             # stop resetting after this many finished episodes; 0 = never
 wait_for_agent: false       # hold the first reset until r1/agent_ready (test.launch, train.launch: true)
+wait_for_subscribers: []    # with wait_for_agent: nodes (a recorder) to see connected first
+subscriber_timeout: 15.0    # wall s to wait for them
 use_contact: true           # pair the contact topic into each step (false: no contact sensor)
 sync_tolerance: 0.0         # s; 0 = scan and odom stamps must be equal (the simulator)
 control_period: 0.1         # s of stamp time between two states; 0 = every scan

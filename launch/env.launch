@@ -15,6 +15,7 @@
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config."/>
   <arg name="required" default="false" doc="End the whole launch when the world node or gazebo_env exits."/>
   <arg name="wait_for_agent" default="false" doc="Start the world paused and hold the first episode until the agent announces r1/agent_ready (agent_node does)."/>
+  <arg name="wait_for_subscribers" default="[]" doc="With wait_for_agent: YAML list of nodes (e.g. [recorder]) that must be connected to every publisher of their topics before episode 1."/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -38,6 +39,7 @@
     <rosparam param="episode_seeds" subst_value="true">$(arg episode_seeds)</rosparam>
     <param name="max_episodes" value="$(arg max_episodes)"/>
     <param name="wait_for_agent" value="$(arg wait_for_agent)"/>
+    <rosparam param="wait_for_subscribers" subst_value="true">$(arg wait_for_subscribers)</rosparam>
     <param if="$(eval int(arg('max_steps')) > 0)" name="env/max_steps" value="$(arg max_steps)"/>
     <remap from="nav_state" to="r1/nav_state"/>
     <remap from="episode_result" to="r1/episode_result"/>

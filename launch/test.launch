@@ -36,6 +36,7 @@
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="required" value="true"/>
     <arg name="wait_for_agent" value="true"/>
+    <arg name="wait_for_subscribers" value="$(eval '[recorder]' if arg('record') else '[]')"/>
   </include>
 
   <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true" clear_params="true">

@@ -139,10 +139,14 @@ def test_real_time_factor_0_runs_lockstep_and_the_bag_names_are_resolved(roscore
     bags = list(bag_dir.glob("gru_attention_td3_*.bag"))
     assert len(bags) == 1, list(tmp_path.rglob("*.bag*"))
     info = yaml.safe_load(roscore.run(["rosbag", "info", "--yaml", str(bags[0])]).stdout)
-    topics = {topic["topic"] for topic in info["topics"]}
+    counts = {topic["topic"]: topic["messages"] for topic in info["topics"]}
     assert {"/scan", "/odom", "/r1/cmd_vel", "/tf", "/r1/nav_state", "/r1/episode_result", "/goal", "/map",
-            "/clock"} <= topics, topics
-    assert all(topic.startswith("/") for topic in topics), topics
+            "/clock"} <= set(counts), counts
+    assert all(topic.startswith("/") for topic in counts), counts
+    # The recorder was connected before episode 1 (gazebo_env waited for it): every state and every command
+    # (40 answers, then agent_node's stop command after the last episode).
+    assert (counts["/r1/nav_state"], counts["/r1/cmd_vel"], counts["/r1/episode_result"]) == (41, 41, 1), counts
+    assert "gazebo_env: /recorder connected to every publisher" in log
 
 
 def test_parameters_do_not_leak_from_one_launch_into_the_next(roscore, tmp_path):

@@ -58,6 +58,12 @@ class GazeboEnvConfig:
     """Hold the first reset until the agent announces on ``agent_ready`` that it can act, then call the
     world's ``unpause_physics`` (a paused world keeps its clock stopped until then); false: start as soon as
     the world's topics are connected (an agent started later misses the first steps)."""
+    wait_for_subscribers: List[str] = field(default_factory=list)
+    """Nodes (names relative to this node's namespace, e.g. ``recorder``) to wait for, with ``wait_for_agent``,
+    until each is connected to every publisher of the topics it subscribes: a recorder then records the
+    first episode whole. Waited for up to ``subscriber_timeout``."""
+    subscriber_timeout: float = 15.0
+    """Wall seconds to wait for ``wait_for_subscribers``; then the episodes start anyway (warned)."""
     use_contact: bool = True
     """Pair the ``contact`` topic into each step; false when there is none (then set
     ``env.laser_collision_range``)."""
@@ -86,7 +92,7 @@ class GazeboEnvConfig:
 
     def __post_init__(self) -> None:
         for name in ("sync_tolerance", "control_period", "control_period_slack", "max_odom_jump",
-                     "reset_timeout", "warn_period", "viz_period"):
+                     "reset_timeout", "warn_period", "viz_period", "subscriber_timeout"):
             if getattr(self, name) < 0:
                 raise ValueError("%s must be >= 0" % name)
         if self.max_episodes < 0:

@@ -37,7 +37,7 @@ from .env_core import (
 from .env_msgs import episode_result_msg, fill_nav_state, goal_marker_msg, path_msg, status_marker_msg
 from .env_sync import centre_float32_scan
 from .params import read_config
-from .readiness import ReadyWaiter
+from .readiness import ReadyWaiter, wait_until_subscribed
 
 NAV_STATE_SIZE = 24
 """Length of NavState.state (a fixed-size float32 array in the message)."""
@@ -170,7 +170,11 @@ class GazeboEnvNode(EnvOutputs):
         if self._agent is not None:
             if not self._agent.wait(self.info):
                 return
-            self.info("agent ready (%s); starting the episodes" % self._agent.description)
+            self.info("agent ready (%s)" % self._agent.description)
+            nodes = [rospy.resolve_name(name) for name in self.config.wait_for_subscribers]
+            if nodes and wait_until_subscribed(nodes, self.config.subscriber_timeout, self.info):
+                self.info("%s connected to every publisher" % ", ".join(nodes))
+            self.info("starting the episodes")
             self._unpause_world()
         while not rospy.is_shutdown():
             try:
@@ -291,7 +295,8 @@ def main() -> None:
     Params (see GazeboEnvConfig; defaults in config/env.yaml):
       ~world (str, ""; its scenario.max_steps is the step limit unless ~env/max_steps is set),
       ~auto_reset (bool, true), ~first_seed (int, -1), ~episode_seeds (list of int, []),
-      ~max_episodes (int, 0 = unlimited), ~wait_for_agent (bool, false), ~use_contact (bool, true),
+      ~max_episodes (int, 0 = unlimited), ~wait_for_agent (bool, false), ~wait_for_subscribers (list of node
+      names, [], e.g. [recorder]), ~subscriber_timeout (wall s, 15.0), ~use_contact (bool, true),
       ~sync_tolerance (s, 0.0 = equal stamps),
       ~control_period (s, 0.1; 0 = every scan), ~control_period_slack (s, 0.005), ~max_odom_jump (m, 1.0;
       0 = off), ~reset_timeout (wall s, 5.0; 0 = wait forever), ~map_frame (str, "map"), ~warn_period (wall s, 5.0),

@@ -4,7 +4,8 @@ A paused Gazebo waits for its client; here the world node starts paused (``~paus
 (``~wait_for_agent``) holds the first reset until the agent node announces, on the latched topic
 ``r1/agent_ready``, that its policy is loaded and warmed up and that its command, state and result
 topics are connected.  gazebo_env then calls the world's ``unpause_physics`` and resets: episode 1
-runs exactly as every later episode.
+runs exactly as every later episode.  A recorder (``~wait_for_subscribers``) is waited for too, until it
+is connected to every publisher of the topics it records.
 """
 from __future__ import annotations
 
@@ -78,3 +79,61 @@ class ReadyWaiter:
                 last_log = time.monotonic()
                 log("waiting for the agent to be ready (%s)" % self.subscriber.resolved_name)
         return False
+
+
+def missing_connections(node: str) -> List[str]:
+    """``topic <- publisher`` links that node ``node`` (a full name) subscribes to but has not connected yet.
+
+    Read from the master (who publishes what ``node`` subscribes) and from ``node``'s own bus info (its
+    inbound connections, by publisher URI), so it holds for any ROS node, rosbag record included.
+    An unknown node has every link missing: ``["node /x not running"]``.
+    """
+    import xmlrpc.client
+
+    import rosgraph
+
+    master = rosgraph.Master(rospy.get_name())
+    try:
+        uri = master.lookupNode(node)
+    except rosgraph.MasterError:
+        return ["node %s not running" % node]
+    publishers, subscribers, _ = master.getSystemState()
+    topics = [topic for topic, nodes in subscribers if node in nodes]
+    try:
+        _, _, bus = xmlrpc.client.ServerProxy(uri).getBusInfo(rospy.get_name())
+    except (OSError, xmlrpc.client.Error) as exc:
+        return ["bus info of %s: %s" % (node, exc)]
+    connected = {(link[4], link[1]) for link in bus if link[2] == "i" and link[5]}
+    missing = []
+    for topic, nodes in publishers:
+        if topic not in topics:
+            continue
+        for publisher in nodes:
+            if publisher == node:
+                continue
+            try:
+                publisher_uri = master.lookupNode(publisher)
+            except rosgraph.MasterError:
+                continue  # gone since the state was read
+            if (topic, publisher_uri) not in connected:
+                missing.append("%s <- %s" % (topic, publisher))
+    return missing
+
+
+def wait_until_subscribed(nodes: Sequence[str], timeout: float, log: Callable[[str], None]) -> bool:
+    """Block until every node in ``nodes`` (full names) is connected to every publisher of its topics.
+
+    Used for a recorder: the first episode starts only once it would record every message. Gives up
+    after ``timeout`` wall seconds (returns False, after one ``log`` line naming what is missing).
+    """
+    deadline = time.monotonic() + timeout
+    while not rospy.is_shutdown():
+        missing = [link for node in nodes for link in missing_connections(node)]
+        if not missing:
+            return True
+        if time.monotonic() > deadline:
+            log("starting although not every subscriber is connected after %.0f s: %s"
+                % (timeout, ", ".join(missing)))
+            return False
+        time.sleep(POLL_PERIOD * 2)
+    return False
