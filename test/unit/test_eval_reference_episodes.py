@@ -2,8 +2,11 @@
 
 Written by tools/record_reference_episodes.py.  The same episodes are played here as ``evaluate`` plays
 them, in this process and on two worker processes, and with torch on two threads: the records must match
-the recorded ones (steps and outcome exactly, return, path and final position to 1e-6).  If the recorded
-file's CPU differs from this one and only the float figures drift, see docs/reliability.md.
+the recorded ones (steps and outcome exactly, return, path and final position to 1e-6).
+
+On a machine whose numerics differ from the recorded ones (another CPU vendor or vector unit, other torch or
+numpy versions), float32 rounding in the networks may differ in the last bits (docs/reliability.md): there
+steps and outcome must still match and the figures agree to 1e-3.
 """
 from __future__ import annotations
 
@@ -12,11 +15,15 @@ import json
 import pytest
 import torch
 
+from drl_nav.eval.policies import numerics_description
 from drl_nav.eval.reference_episodes import REFERENCE_EPISODES, play_reference_episodes
 from ros_fixtures import REPO_ROOT
 
 REFERENCE = json.loads((REPO_ROOT / "test" / "data" / "reference_episodes.json").read_text())
-TOLERANCE = 1e-6
+NUMERICS_KEYS = ("cpu", "cpu_vendor", "torch", "torch_cpu_capability", "numpy", "ray_caster")
+"""What the float results depend on beyond the code (see :func:`drl_nav.eval.policies.numerics_description`)."""
+SAME_NUMERICS = all(numerics_description().get(k) == REFERENCE["numerics"].get(k) for k in NUMERICS_KEYS)
+TOLERANCE = 1e-6 if SAME_NUMERICS else 1e-3
 
 
 def assert_matches_reference(played):

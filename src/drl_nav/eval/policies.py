@@ -120,14 +120,10 @@ def numerics_description() -> Dict[str, Any]:
 
     from ..sim._raycast_c import cast_function
 
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as handle:
-            cpu = next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")), cpu)
-    except OSError:
-        pass
-    described: Dict[str, Any] = {"python": platform.python_version(), "numpy": np.__version__, "cpu": cpu,
-                                 "ray_caster": "c" if cast_function() is not None else "numpy"}
+    described: Dict[str, Any] = {
+        "python": platform.python_version(), "numpy": np.__version__,
+        "cpu": _cpuinfo("model name") or platform.processor() or platform.machine(),
+        "cpu_vendor": _cpuinfo("vendor_id"), "ray_caster": "c" if cast_function() is not None else "numpy"}
     torch = sys.modules.get("torch")
     if torch is not None:
         described["torch"] = torch.__version__
@@ -136,6 +132,19 @@ def numerics_description() -> Dict[str, Any]:
         if capability is not None:
             described["torch_cpu_capability"] = capability()
     return described
+
+
+def _cpuinfo(key: str) -> str:
+    """The first ``key`` line of /proc/cpuinfo ('' where there is none)."""
+    try:
+        with open("/proc/cpuinfo") as handle:
+            for line in handle:
+                name, _, value = line.partition(":")
+                if name.strip() == key:
+                    return value.strip()
+    except OSError:
+        pass
+    return ""
 
 
 def agent_label(kind: str) -> str:
