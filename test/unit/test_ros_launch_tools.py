@@ -8,7 +8,7 @@ pytest.importorskip("rosgraph")
 
 from drl_nav.ros.bag_recorder import resolve_topics, rosbag_command  # noqa: E402
 from drl_nav.ros.ros_eval import launch_errors  # noqa: E402
-from drl_nav.ros.run_launch import LaunchWatch, roslaunch_command  # noqa: E402
+from drl_nav.ros.run_launch import LaunchWatch, absolute_path_args, roslaunch_command  # noqa: E402
 
 FATAL = ("[FATAL] [1797443938.011018, 0.000000]: agent_node: ~model missing.pt: no such checkpoint or model "
          "directory (relative to this node's working directory /home/me/.ros)")
@@ -77,3 +77,13 @@ def test_rosbag_command_is_an_argument_vector_with_the_folder_as_given():
                                                                       "scan:=laser"])
     assert command == ["rosbag", "record", "-o", folder + "/td3", "/scan", "/r1/cmd_vel", "__name:=recorder",
                        "__log:=/l.log"]
+
+
+def test_run_launch_makes_relative_file_arguments_absolute(tmp_path):
+    (tmp_path / "worlds").mkdir()
+    (tmp_path / "worlds" / "mine.yaml").write_text("image: x.pgm\n")
+    args = ["model:=models/td3", "out:=runs/a", "bag_dir:=my bags", "world:=test2", "world:=worlds/mine.yaml",
+            "model:=/abs/m.pt", "episodes:=5", "rviz:=true"]
+    assert absolute_path_args(args, str(tmp_path)) == [
+        "model:=%s/models/td3" % tmp_path, "out:=%s/runs/a" % tmp_path, "bag_dir:=%s/my bags" % tmp_path,
+        "world:=test2", "world:=%s/worlds/mine.yaml" % tmp_path, "model:=/abs/m.pt", "episodes:=5", "rviz:=true"]

@@ -30,11 +30,14 @@ def wait_for_connections(endpoints: Sequence, who: str) -> bool:
     Returns False when the node shuts down first.  In lockstep sim time stands still, so only wall
     time can tell how long this takes.
     """
+    next_log = time.monotonic() + 1.0  # connections usually take a few ms: say nothing about those
     while not rospy.is_shutdown():
         missing = [e.resolved_name for e in endpoints if e.get_num_connections() == 0]
         if not missing:
             return True
-        rospy.loginfo_throttle(LOG_PERIOD, "%s: waiting for peers of %s" % (who, ", ".join(missing)))
+        if time.monotonic() >= next_log:
+            next_log = time.monotonic() + LOG_PERIOD
+            rospy.loginfo("%s: waiting for peers of %s" % (who, ", ".join(missing)))
         time.sleep(POLL_PERIOD)
     return False
 

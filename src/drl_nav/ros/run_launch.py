@@ -5,6 +5,8 @@ its episodes look the same to a shell.  This command runs roslaunch, passes its 
 watches it for the lines roslaunch prints when a node dies ("process has died [pid P, exit code C,
 ...]") and the nodes' ``[FATAL]`` lines.  It exits 0 only when roslaunch ended with no node failing,
 and otherwise 1, with one last line on stderr naming the node, its exit status and its FATAL message.
+Relative paths in ``model``, ``out``, ``bag_dir`` and ``world`` are taken from the current directory
+(roslaunch alone takes them from ROS_HOME, its nodes' working directory).
 """
 from __future__ import annotations
 
@@ -76,6 +78,26 @@ class LaunchWatch:
         return None
 
 
+PATH_ARGS = ("model", "out", "bag_dir", "world")
+"""Launch arguments that name files: a relative one is made absolute here (roslaunch's nodes run in ROS_HOME)."""
+
+
+def absolute_path_args(launch_args: List[str], cwd: str) -> List[str]:
+    """``model:=models/td3`` -> ``model:=/abs/models/td3`` (relative to ``cwd``); ``world:=test2`` (a name) stays.
+
+    ``model``, ``out`` and ``bag_dir`` are always paths; ``world`` only when it names an existing file.
+    """
+    out = []
+    for arg in launch_args:
+        name, sep, value = arg.partition(":=")
+        if sep and name in PATH_ARGS and value:
+            path = os.path.expanduser(value)
+            if not os.path.isabs(path) and (name != "world" or os.path.isfile(os.path.join(cwd, path))):
+                arg = "%s:=%s" % (name, os.path.normpath(os.path.join(cwd, path)))
+        out.append(arg)
+    return out
+
+
 def roslaunch_command(target: str, launch_args: List[str]) -> List[str]:
     """``roslaunch --screen drl_nav FILE args`` for a file of this package, ``roslaunch --screen PATH args``."""
     if os.sep in target or os.path.isfile(target):
@@ -85,6 +107,7 @@ def roslaunch_command(target: str, launch_args: List[str]) -> List[str]:
 
 def run(target: str, launch_args: List[str], timeout: Optional[float] = None) -> int:
     """Run the launch to its end; return 0, 1 (a node failed), 124 (timeout) or 130 (interrupted)."""
+    launch_args = absolute_path_args(launch_args, os.getcwd())
     process = subprocess.Popen(roslaunch_command(target, launch_args), stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
     watch = LaunchWatch()
