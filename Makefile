@@ -98,9 +98,10 @@ lint: venv
 test: setup lint
 	$(ROS_ENV) && DRL_NAV_REQUIRE_ROS=1 python -m pytest test -q
 
-# The tier to run while editing: under 90 s on two cores.
+# The tier to run while editing: under 90 s on two cores. No devel space: drl_nav comes from src/, also for
+# the CLI runs the tests start. PYTEST_ARGS: e.g. --durations=20, -x, -k NAME.
 test-fast: venv
-	$(VENV)/bin/python3 -m pytest test/unit -q -m "not ros and not slow"
+	PYTHONPATH=$(CURDIR)/src $(VENV)/bin/python3 -m pytest test/unit -q -m "not ros and not slow" $(PYTEST_ARGS)
 
 demo: setup
 	$(ROS_ENV) && python -m drl_nav demo $(DEMO_ARGS)

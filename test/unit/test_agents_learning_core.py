@@ -50,6 +50,7 @@ def assert_same_networks(a, b):
             assert torch.equal(a[net][key], b[net][key]), (net, key)
 
 
+@pytest.mark.slow
 def test_evaluation_in_a_worker_process_gives_the_same_rows_and_checkpoints(tmp_path):
     inline = train(*configs(), make_env, str(tmp_path / "inline"))
     overlapped = train(*configs(async_evaluation=True), make_env, str(tmp_path / "async"))
@@ -67,6 +68,7 @@ def test_evaluation_in_a_worker_process_gives_the_same_rows_and_checkpoints(tmp_
         "pending_row") is None
 
 
+@pytest.mark.slow
 def test_async_run_killed_with_an_evaluation_pending_resumes_exactly(tmp_path):
     """last.pt of an async run holds the epoch whose evaluation was running; a resume plays it again."""
     full = train(*configs(epochs=3, async_evaluation=True), make_env, str(tmp_path / "full"))

@@ -112,6 +112,7 @@ def test_progress_bar_redraws_one_line():
     assert "epoch 2/2 step 1000/1000 success 0.50 R_epoch 3.00" in text and "R_epoch -" in text
 
 
+@pytest.mark.slow
 def test_learning_smoke_on_the_toy_env(tmp_path):
     agent_config = AgentConfig(agent="td3", start_steps=500, batch_size=64, hidden_sizes=(64, 64))
     trainer_config = TrainerConfig(epochs=4, steps_per_epoch=1000, eval_episodes=10, select_episodes=10,

@@ -35,6 +35,7 @@ MIN_RESETS = 50
 
 
 # ---------------------------------------------------------------------- resets
+@pytest.mark.slow  # time-boxed: SECONDS_PER_WORLD per world
 @pytest.mark.parametrize("name", available_worlds())
 def test_every_shipped_world_resets_without_failure(name):
     figures = bench_world_resets(name, resets=MAX_RESETS, max_seconds=SECONDS_PER_WORLD)

@@ -124,6 +124,7 @@ def _strip_wall_time(rows):
     return [{k: v for k, v in row.items() if k not in WALL_TIME_COLUMNS} for row in rows]
 
 
+@pytest.mark.slow
 def test_sigkilled_training_resumes_to_exactly_the_uninterrupted_run(tmp_path):
     recipe = tmp_path / "recipe.yaml"
     recipe.write_text(RECIPE)

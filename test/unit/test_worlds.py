@@ -144,6 +144,7 @@ def test_scenarios_match_the_paper_setup():
 
 
 # ---------------------------------------------------------------------- resets
+@pytest.mark.slow
 @pytest.mark.parametrize("name", WORLD_NAMES)
 def test_every_reset_draws_a_valid_reachable_episode(name):
     sim = make_sim(name)
