@@ -13,6 +13,7 @@
  */
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 /* Crossing parameter of the next border along one axis; never crossed when the direction is 0. */
 static double next_crossing(double border, double origin, double inv_d, double d)
@@ -108,18 +109,23 @@ void drl_nav_cast_shapes(double x, double y, double cos_heading, double sin_head
                          double *ranges)
 {
     int i, k;
+    double *dxs = (double *)malloc(2 * (size_t)n * sizeof(double)), *dys;
+    if (dxs == NULL)
+        return;
+    dys = dxs + n;
     for (i = 0; i < n; ++i) {
-        const double dx = beam_cos[i] * cos_heading - beam_sin[i] * sin_heading;
-        const double dy = beam_cos[i] * sin_heading + beam_sin[i] * cos_heading;
-        double best = ranges[i];
-        for (k = 0; k < n_shapes; ++k) {
-            const double *s = shapes + 5 * k;
-            double t;
-            if (s[4] > 0.0) {
-                const double mx = x - s[0];
-                const double my = y - s[1];
-                const double b = mx * dx + my * dy;
-                const double c = mx * mx + my * my - s[4] * s[4];
+        dxs[i] = beam_cos[i] * cos_heading - beam_sin[i] * sin_heading;
+        dys[i] = beam_cos[i] * sin_heading + beam_sin[i] * cos_heading;
+    }
+    /* Shape by shape, so that each one's terms are computed once; the minimum does not depend on the order. */
+    for (k = 0; k < n_shapes; ++k) {
+        const double *s = shapes + 5 * k;
+        const double mx = x - s[0], my = y - s[1];
+        if (s[4] > 0.0) {
+            const double c = mx * mx + my * my - s[4] * s[4];
+            for (i = 0; i < n; ++i) {
+                const double b = mx * dxs[i] + my * dys[i];
+                double t;
                 if (c <= 0.0) {
                     t = 0.0;
                 } else {
@@ -128,15 +134,19 @@ void drl_nav_cast_shapes(double x, double y, double cos_heading, double sin_head
                         continue;
                     t = -b - sqrt(disc);
                 }
-            } else {
-                /* A beam that misses the box's circumscribed circle (slightly enlarged, so that
-                 * rounding never drops a grazing hit) misses the box: skip the slab divisions. */
-                const double mx = x - s[0], my = y - s[1];
+                if (t <= max_range && t < ranges[i])
+                    ranges[i] = t;
+            }
+        } else {
+            /* A beam that misses the box's circumscribed circle (slightly enlarged, so that rounding
+             * never drops a grazing hit) misses the box: it skips the slab divisions. */
+            const double c = mx * mx + my * my - ((s[2] * s[2] + s[3] * s[3]) * (1.0 + 1e-9) + 1e-12);
+            const double xmin = s[0] - s[2], xmax = s[0] + s[2];
+            const double ymin = s[1] - s[3], ymax = s[1] + s[3];
+            for (i = 0; i < n; ++i) {
+                const double dx = dxs[i], dy = dys[i];
                 const double b = mx * dx + my * dy;
-                const double c = mx * mx + my * my - ((s[2] * s[2] + s[3] * s[3]) * (1.0 + 1e-9) + 1e-12);
-                const double xmin = s[0] - s[2], xmax = s[0] + s[2];
-                const double ymin = s[1] - s[3], ymax = s[1] + s[3];
-                double near = -INFINITY, far = INFINITY;
+                double near = -INFINITY, far = INFINITY, t;
                 if (c > 0.0 && (b >= 0.0 || b * b - c < 0.0))
                     continue;
                 if (dx != 0.0) {
@@ -157,12 +167,12 @@ void drl_nav_cast_shapes(double x, double y, double cos_heading, double sin_head
                 if (near > far || far <= 0.0)
                     continue;
                 t = near > 0.0 ? near : 0.0;
+                if (t <= max_range && t < ranges[i])
+                    ranges[i] = t;
             }
-            if (t <= max_range && t < best)
-                best = t;
         }
-        ranges[i] = best;
     }
+    free(dxs);
 }
 
 /* ------------------------------------------------------------------------------------------------
