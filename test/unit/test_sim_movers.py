@@ -327,3 +327,12 @@ def test_compiled_and_numpy_movers_move_alike_bit_for_bit(world, monkeypatch):
     np.testing.assert_array_equal(compiled[0], numpy_path[0])
     np.testing.assert_array_equal(compiled[1], numpy_path[1])
     assert compiled[2] == numpy_path[2]
+
+
+def test_a_fixed_start_and_goal_world_with_movers_gets_the_random_world_protocol(tmp_path):
+    from drl_nav.eval.protocol import episode_plan, is_fixed_world
+
+    world = room(tmp_path, "    count: 2")  # fixed start and goal, no boxes, but movers
+    assert not is_fixed_world(world)
+    plan = episode_plan(world, episodes=5)
+    assert [spec.seed for spec in plan] == [plan[0].seed + i for i in range(5)] and all(s.nominal for s in plan)

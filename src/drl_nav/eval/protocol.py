@@ -56,9 +56,10 @@ class EpisodeSpec:
 
 
 def is_fixed_world(world: World) -> bool:
-    """True when every reset of ``world`` gives the same episode (fixed start and goal, no boxes)."""
+    """True when every reset of ``world`` gives the same episode (fixed start and goal, no boxes, no movers)."""
     scenario = world.scenario
-    return scenario.start is not None and scenario.goal is not None and scenario.boxes.count == 0
+    return (scenario.start is not None and scenario.goal is not None and scenario.boxes.count == 0
+            and scenario.movers.count == 0)
 
 
 def episode_plan(
