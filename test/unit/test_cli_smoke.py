@@ -118,3 +118,13 @@ def test_in_process_errors_map_to_one_line(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(cli, "cmd_worlds_list", lambda args: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         cli.main(["worlds", "list"])
+
+
+def test_bag_episodes_limits_the_recorded_bags(tmp_path):
+    """The demo records bags of the first few episodes only (its output stays small)."""
+    from drl_nav.eval.evaluate import evaluate
+
+    evaluate(["dwa"], worlds="test1", episodes=3, record_bags=True, bag_episodes=1, out=str(tmp_path),
+             max_steps=20, figures=False, print_table=False, progress=False)
+    bags = sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*.bag"))
+    assert bags == ["bags/dwa/test1/episode_000.bag"]
