@@ -199,35 +199,44 @@ def run_barn(models: Sequence[str], out: str, source: Optional[str] = None, runs
         print("barn: %d worlds (%d unreachable for a %.2f m footprint), %d runs each, %d agents, %d workers"
               % (len(worlds), len(worlds) - len(playable), sim_config.robot.radius, runs, len(agents), jobs),
               file=sys.stderr)
-    tasks = [(i, w.path, plans[w.index]) for i in range(len(agents)) for w in playable]
-    played = play_plans(tasks, player, models, jobs, dwa_config, torch_threads)
     by_world = {w.path: w for w in worlds}
     results: List[BarnRun] = []
     own_v_max = EnvConfig().v_max
-    for (_, path, _), records in zip(tasks, played):
-        results += [score_record(r, by_world[path], protocol, sim_config.control_period, own_v_max) for r in records]
-    for agent in agents:
-        for world in worlds:
-            if not reachable[world.index]:
-                results += [unreachable_run(agent.name, world, spec.index, spec.noise_std, spec.nominal)
-                            for spec in plans[world.index]]
-    summary = {
+    summary: Dict[str, Any] = {
         "protocol": dataclasses.asdict(protocol), "runs": runs, "seed": seed, "noise_std": noise_std,
         "footprint_radius": sim_config.robot.radius, "own_v_max": own_v_max, "source": source or "shipped",
         "max_steps": max_steps, "worlds": [w.index for w in worlds],
         "unreachable": [w.index for w in worlds if not reachable[w.index]],
-        "split": dict(zip(("train", "validation"), barn_split([w.index for w in worlds]))),
-        "agents": {a.name: {"label": a.label, "model": a.model,
-                            **summarise_agent([r for r in results if r.agent == a.name])} for a in agents},
+        "split": dict(zip(("train", "validation"), barn_split([w.index for w in worlds]))), "agents": {},
     }
+    # One agent at a time, the outputs rewritten after each: an interrupted run keeps the agents it finished.
+    for index, agent in enumerate(agents):
+        tasks = [(index, w.path, plans[w.index]) for w in playable]
+        for (_, path, _), records in zip(tasks, play_plans(tasks, player, models, jobs, dwa_config, torch_threads)):
+            results += [score_record(r, by_world[path], protocol, sim_config.control_period, own_v_max)
+                        for r in records]
+        for world in worlds:
+            if not reachable[world.index]:
+                results += [unreachable_run(agent.name, world, spec.index, spec.noise_std, spec.nominal)
+                            for spec in plans[world.index]]
+        summary["agents"][agent.name] = {"label": agent.label, "model": agent.model,
+                                         **summarise_agent([r for r in results if r.agent == agent.name])}
+        _write_outputs(out, summary, results)
+        if progress:
+            done = summary["agents"][agent.name]["all"]
+            print("barn: %s: success %.0f %%, score %.3f (2 m/s)" % (
+                agent.label, 100 * done["success_rate"], done["score_challenge"]), file=sys.stderr)
+    if progress:
+        print(format_barn_tables(summary))
+    return summary
+
+
+def _write_outputs(out: str, summary: Dict[str, Any], results: Sequence[BarnRun]) -> None:
     os.makedirs(out, exist_ok=True)
     _write_runs_csv(os.path.join(out, "barn_runs.csv"), sorted(results, key=lambda r: (r.agent, r.index, r.run)))
     write_json(os.path.join(out, "barn.json"), summary)
     with open(os.path.join(out, "barn.md"), "w") as handle:
         handle.write(format_barn_tables(summary) + "\n")
-    if progress:
-        print(format_barn_tables(summary))
-    return summary
 
 
 def _write_runs_csv(path: str, runs: Sequence[BarnRun]) -> None:
