@@ -69,3 +69,10 @@ def test_off_switch(tmp_path, monkeypatch):
     monkeypatch.setenv("DRL_NAV_TENSORBOARD", "0")
     assert mirror_rows([make_row(1, 5.0)], str(tmp_path)) is None
     assert not (tmp_path / TENSORBOARD_DIR).exists()
+
+
+def test_an_unwritable_directory_does_not_stop_the_run(tmp_path, monkeypatch, caplog):
+    monkeypatch.delenv("DRL_NAV_TENSORBOARD", raising=False)
+    (tmp_path / TENSORBOARD_DIR).write_text("a file where the directory should be")
+    assert mirror_rows([make_row(1, 5.0)], str(tmp_path)) is None
+    assert "TensorBoard events not written" in caplog.text

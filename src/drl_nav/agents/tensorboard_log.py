@@ -112,7 +112,12 @@ def mirror_rows(rows: Sequence[Mapping[str, Any]], run_dir: str) -> Optional[Ten
         _current.pop().close()
     if not _current:
         _current.append(TensorBoardLog(run_dir))
-    _current[0].write(rows)
+    try:
+        _current[0].write(rows)
+    except OSError as error:  # the events are a view of log.csv: losing them must not stop a run
+        _log.warning("TensorBoard events not written to %s: %s", _current[0].directory, error)
+        _current.pop().close()
+        return None
     return _current[0]
 
 
