@@ -37,6 +37,16 @@ def poll(predicate, timeout, what):
         time.sleep(0.1)
 
 
+def param(roscore, name):
+    """A parameter's value, or None while it is not set (a launch's clear_params may delete it at any moment)."""
+    import rosgraph
+
+    try:
+        return roscore.master.getParam(name)
+    except rosgraph.MasterError:
+        return None
+
+
 def shipped_model():
     if not (SHIPPED / "checkpoints" / "best.pt").is_file():
         pytest.skip("no shipped gru_attention_td3 model")
@@ -155,8 +165,7 @@ def test_parameters_do_not_leak_from_one_launch_into_the_next(roscore, tmp_path)
     poll(lambda: roscore.master.hasParam("/agent_node/epochs"), 60, "the first launch's parameters")
     first.stop()
     second = roscore.launch("train.launch", dict(agent="gru_td3", out=tmp_path / "b"), name="second")
-    poll(lambda: roscore.master.hasParam("/agent_node/agent")
-         and roscore.master.getParam("/agent_node/agent") == "gru_td3", 60, "the second launch's parameters")
+    poll(lambda: param(roscore, "/agent_node/agent") == "gru_td3", 60, "the second launch's parameters")
     assert not roscore.master.hasParam("/agent_node/epochs")  # agent_node's default (10), not the first's 1
     second.stop()
 
