@@ -4,7 +4,8 @@
   from package.xml through catkin_pkg, as every catkin package does.  CMake builds the ray caster
   (``libdrl_nav_raycast.so``) and installs worlds/, models/ and msg/ to ``share/drl_nav/``.
 * pip (``pip install .``, ``pip wheel .``) builds a plain Python package of the core: dependencies
-  declared, worlds/, models/ and msg/ copied into it as ``drl_nav/data/`` (see drl_nav.package_files),
+  declared, worlds/, models/, msg/, config/ and data/ copied into it as ``drl_nav/share/`` (see
+  drl_nav.package_files),
   and the ray caster compiled beside ``drl_nav/sim/_raycast_c.py``.  Without a C compiler the
   install still succeeds and ray casting uses its numpy path (same ranges, slower).
 """
@@ -17,7 +18,7 @@ from setuptools.command.build_ext import build_ext
 from setuptools.command.build_py import build_py
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SHIPPED_DIRS = ("worlds", "models", "msg")  # = drl_nav.package_files.SHIPPED_DIRS
+SHIPPED_DIRS = ("worlds", "models", "msg", "config", "data")  # = drl_nav.package_files.SHIPPED_DIRS
 RAYCAST_LIBRARY = "libdrl_nav_raycast.so"  # = drl_nav.sim._raycast_c.LIBRARY_NAME
 
 
@@ -33,13 +34,13 @@ def package_xml_version() -> str:
 
 
 class BuildPyWithData(build_py):
-    """Also copies the checkout's worlds/, models/ and msg/ into the built package as drl_nav/data/."""
+    """Also copies the checkout's shipped directories into the built package as drl_nav/share/."""
 
     def run(self) -> None:
         super().run()
         for name in SHIPPED_DIRS:
             source = os.path.join(HERE, name)
-            target = os.path.join(self.build_lib, "drl_nav", "data", name)
+            target = os.path.join(self.build_lib, "drl_nav", "share", name)
             if os.path.isdir(source):
                 if os.path.isdir(target):
                     shutil.rmtree(target)

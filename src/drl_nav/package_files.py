@@ -1,8 +1,8 @@
-"""Where the files drl_nav ships beside its Python code are: ``worlds/``, ``models/`` and ``msg/``.
+"""Where the files drl_nav ships beside its Python code are: worlds/, models/, msg/, config/ and data/.
 
 One resolver for the three layouts the package runs from:
 
-* a pip install: setup.py copies them into the package, as ``drl_nav/data/<name>/``;
+* a pip install: setup.py copies them into the package, as ``drl_nav/share/<name>/``;
 * the source checkout, also behind the catkin devel space: ``<checkout>/<name>/``, beside ``src/``;
 * a catkin install space: ``<prefix>/share/drl_nav/<name>/``.
 """
@@ -11,9 +11,9 @@ from __future__ import annotations
 import os
 from typing import List
 
-SHIPPED_DIRS = ("worlds", "models", "msg")
+SHIPPED_DIRS = ("worlds", "models", "msg", "config", "data")
 """The top-level directories of the checkout that a pip install carries as package data."""
-PACKAGE_DATA_DIR = "data"
+PACKAGE_DATA_DIR = "share"
 """Subdirectory of the installed ``drl_nav`` package that holds them."""
 
 _PACKAGE = os.path.dirname(os.path.abspath(__file__))

@@ -15,10 +15,11 @@ import zipfile
 
 import pytest
 
+from drl_nav.package_files import SHIPPED_DIRS
 from ros_fixtures import REPO_ROOT
 
 BUILD_INPUTS = ("setup.py", "pyproject.toml", "package.xml", "MANIFEST.in", "README.md", "requirements.txt",
-                "src", "worlds", "models", "msg")
+                "src") + SHIPPED_DIRS
 INTERROGATE = "/usr/share/catkin/cmake/interrogate_setup_dot_py.py"
 ROS_VARIABLES = ("PYTHONPATH", "CMAKE_PREFIX_PATH", "LD_LIBRARY_PATH", "ROS_PACKAGE_PATH", "DRL_NAV_WORLDS",
                  "DRL_NAV_RAYCAST_LIB", "DRL_NAV_MSG_DIR", "DRL_NAV_PURE_PYTHON")
@@ -80,13 +81,14 @@ def test_wheel_holds_the_core_worlds_models_messages_and_ray_caster(wheel):
     names = wheel_names(wheel)
     for path in ("drl_nav/cli.py", "drl_nav/sim/world.py", "drl_nav/env/nav_env.py", "drl_nav/agents/td3.py",
                  "drl_nav/eval/evaluate.py", "drl_nav/env/gym_env.py", "drl_nav/sim/libdrl_nav_raycast.so",
-                 "drl_nav/data/msg/NavState.msg"):
+                 "drl_nav/share/msg/NavState.msg", "drl_nav/share/config/fast.yaml",
+                 "drl_nav/share/data/barn/barn_static_250.tar.xz"):
         assert path in names, path
     for world in ("train", "test1", "test2", "test3"):
-        assert {"drl_nav/data/worlds/%s.yaml" % world, "drl_nav/data/worlds/%s.pgm" % world} <= names
+        assert {"drl_nav/share/worlds/%s.yaml" % world, "drl_nav/share/worlds/%s.pgm" % world} <= names
     for agent in ("td3", "gru_td3", "gru_attention_td3"):
-        assert "drl_nav/data/models/%s/checkpoints/best.pt" % agent in names
-        assert "drl_nav/data/models/%s/log.csv" % agent in names
+        assert "drl_nav/share/models/%s/checkpoints/best.pt" % agent in names
+        assert "drl_nav/share/models/%s/log.csv" % agent in names
     assert not [n for n in names if "toy_env" in n or n.startswith("test/") or "__pycache__" in n]
 
 
@@ -122,12 +124,14 @@ def test_installed_package_lists_worlds_trains_and_evaluates(wheel, tmp_path):
     work.mkdir()
     package = site / "drl_nav"
     listing = run_installed(site, work, "-m", "drl_nav", "worlds", "list")
-    assert "test1" in listing and str(package / "data" / "worlds" / "test1.yaml") in listing
-    probe = ("from drl_nav.sim._raycast_c import cast_function; from drl_nav.cli import shipped_models; "
-             "print(cast_function() is not None, ','.join(shipped_models()))")
-    compiled, models = run_installed(site, work, "-c", probe).split()
-    assert compiled == "True"
-    assert models.split(",")[0] == str(package / "data" / "models" / "td3")
+    assert "test1" in listing and str(package / "share" / "worlds" / "test1.yaml") in listing
+    probe = ("import os; from drl_nav.sim._raycast_c import cast_function; from drl_nav.cli import shipped_models; "
+             "from drl_nav.agents.bench import FAST_RECIPE; from drl_nav.eval.barn_worlds import default_barn_source; "
+             "print(cast_function() is not None, os.path.isfile(FAST_RECIPE) and os.path.isfile(default_barn_source()),"
+             " ','.join(shipped_models()))")
+    compiled, found, models = run_installed(site, work, "-c", probe).split()
+    assert compiled == "True" and found == "True"
+    assert models.split(",")[0] == str(package / "share" / "models" / "td3")
     recipe = work / "recipe.yaml"
     recipe.write_text("trainer:\n  eval_episodes: 1\n  select_episodes: 1\nagent:\n  start_steps: 50\n")
     run_installed(site, work, "-m", "drl_nav", "train", "--agent", "td3", "--epochs", 1, "--epoch-steps", 100,

@@ -23,6 +23,7 @@ from drl_nav.agents.naive import LeanMLPTD3, NaiveGRUTD3
 from drl_nav.agents.policy import HistoryPolicy
 from drl_nav.agents.replay import SequenceReplayBuffer
 from drl_nav.agents.td3 import TD3, Batch
+from drl_nav.package_files import shipped_dir
 
 NAIVE_NAMES = {"td3": "sfujim_td3", "gru_td3": "naive_gru_td3", "gru_attention_td3": "naive_gru_attention_td3"}
 """The straightforward baseline each agent is compared with (sfujim/TD3 itself for the MLP agent)."""
@@ -164,8 +165,7 @@ def format_results(results: Dict[str, Dict[str, float]]) -> str:
     return "\n".join(lines)
 
 
-FAST_RECIPE = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "config",
-                                            "fast.yaml"))
+FAST_RECIPE = os.path.join(shipped_dir("config"), "fast.yaml")
 """The fast training setting (agent and trainer overrides of the recipe), docs/performance.md."""
 
 

@@ -21,6 +21,7 @@ from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..package_files import shipped_dir
 from ..sim.config import SimConfig
 from ..sim.importers import ImportConfig, import_sdf_world
 from ..sim.importers.sdf import WorldImportError
@@ -46,19 +47,9 @@ class BarnWorld:
     """Length of start -> reference path -> goal, m (T_opt = this / v_max)."""
 
 
-def project_root() -> str:
-    """The repository (or catkin share space) root that holds ``data/`` and ``models/``."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    for candidate in (os.path.join(here, "..", "..", ".."),  # source tree / devel space
-                      os.path.join(here, "..", "..", "..", "..", "..", "share", "drl_nav")):  # install space
-        if os.path.isdir(os.path.join(candidate, "data")):
-            return os.path.realpath(candidate)  # as the kernel resolved it (through a linked src/, too)
-    return os.path.normpath(os.path.join(here, "..", "..", ".."))
-
-
 def default_barn_source() -> str:
     """The BARN tarball shipped with drl_nav (``data/barn/barn_static_250.tar.xz``)."""
-    return os.path.join(project_root(), "data", "barn", "barn_static_250.tar.xz")
+    return os.path.join(os.path.realpath(shipped_dir("data")), "barn", "barn_static_250.tar.xz")
 
 
 def cache_dir() -> str:

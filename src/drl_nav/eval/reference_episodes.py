@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from ..package_files import shipped_dir
 from ..sim.world import World
 from .parallel import EpisodePlayer, play_plans
 from .policies import load_agents, pin_eval_numerics
@@ -26,9 +27,8 @@ them, and the recurrent agent with attention; seeds of the test protocol (episod
 
 
 def shipped_model_dir(name: str) -> str:
-    """``models/<name>`` of this checkout."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, "..", "..", "..", "models", name))
+    """``models/<name>`` of the checkout or of the installed package."""
+    return os.path.join(shipped_dir("models"), name)
 
 
 def play_reference_episodes(episodes: Sequence[Tuple[str, str, int]] = REFERENCE_EPISODES, jobs: int = 1,
