@@ -1,8 +1,8 @@
 """The source is Python 3.8 (stock ROS Noetic on Ubuntu 20.04), and the pure core without torch runs there.
 
 The interpreter: ``$DRL_NAV_PYTHON38``, else a pyenv 3.8 or ``python3.8`` on PATH that works; the tests skip
-without one.  The episode test also needs numpy, PyYAML and OpenCV in that interpreter (docs/platforms.md
-names the tested versions); it skips without them.
+without one.  The episode test also needs numpy, PyYAML and OpenCV in that interpreter (the tested pins:
+requirements-py38-core.txt); it skips without them.
 """
 from __future__ import annotations
 
