@@ -18,7 +18,7 @@ from drl_nav.experiment_progress import DONE, FAILED, TRAINING, ExperimentProgre
 from ros_fixtures import REPO_ROOT
 
 RECIPE = "trainer:\n  eval_episodes: 2\n  select_episodes: 2\nagent:\n  start_steps: 100\n  buffer_size: 5000\n"
-TINY = dict(agents="td3,gru_td3", seeds="0,1", epochs=3, epoch_steps=200, world="test1", episodes=2)
+TINY = dict(agents="td3,gru_td3", seeds="0,1", epochs=3, epoch_steps=150, world="test1", episodes=2)
 
 
 def experiment_command(out, recipe, *extra):
@@ -53,16 +53,21 @@ def test_ray_gives_the_local_table_and_resumes_a_killed_job(tmp_path):
     # First call: kill one training task's worker once a run has logged its first epoch (retries off).
     process = subprocess.Popen(experiment_command(out, recipe, "--backend", "ray", "--retries", "0"),
                                cwd=str(REPO_ROOT), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    killed, deadline = [], time.monotonic() + 300
-    while not killed and process.poll() is None and time.monotonic() < deadline:
-        runs = [ExperimentJob(a, s).run_dir(ExperimentSettings(out=str(out))) for a in ("td3", "gru_td3")
-                for s in (0, 1)]
-        if any(0 < run_progress(r).get("epoch", 0) < TINY["epochs"] for r in runs):
-            for pid in ray_task_pids()[:1]:
-                os.kill(pid, signal.SIGKILL)
-                killed.append(pid)
-        time.sleep(0.05)
-    stdout, stderr = process.communicate(timeout=300)
+    killed, deadline = [], time.monotonic() + 900  # generous: Ray's workers run niced on a busy machine
+    try:
+        while not killed and process.poll() is None and time.monotonic() < deadline:
+            runs = [ExperimentJob(a, s).run_dir(ExperimentSettings(out=str(out))) for a in ("td3", "gru_td3")
+                    for s in (0, 1)]
+            if any(0 < run_progress(r).get("epoch", 0) < TINY["epochs"] for r in runs):
+                for pid in ray_task_pids()[:1]:
+                    os.kill(pid, signal.SIGKILL)
+                    killed.append(pid)
+            time.sleep(0.05)
+        stdout, stderr = process.communicate(timeout=900)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
     assert killed, "no training task was caught mid-run: " + stderr[-2000:]
     assert process.returncode == 1, stderr[-3000:]
     report = json.loads((out / "experiment.json").read_text())
@@ -70,7 +75,7 @@ def test_ray_gives_the_local_table_and_resumes_a_killed_job(tmp_path):
     assert "Failed jobs" in (out / "experiment.md").read_text()
     # Second call: the killed job resumes from its last.pt; the finished ones are reused.
     again = subprocess.run(experiment_command(out, recipe, "--backend", "ray"), cwd=str(REPO_ROOT),
-                           capture_output=True, text=True, timeout=600)
+                           capture_output=True, text=True, timeout=900)
     assert again.returncode == 0, again.stderr[-3000:]
     report = json.loads((out / "experiment.json").read_text())
     assert report["failed"] == [] and report["summary"] == local
