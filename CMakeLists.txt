@@ -57,7 +57,7 @@ catkin_install_python(
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
-foreach(share_dir config launch rviz urdf worlds models)
+foreach(share_dir config launch rviz urdf worlds models data)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${share_dir}")
     install(DIRECTORY ${share_dir} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
   endif()
