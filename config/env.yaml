@@ -7,7 +7,8 @@ wait_for_subscribers: []    # with wait_for_agent: nodes (a recorder) to see con
 subscriber_timeout: 15.0    # wall s to wait for them
 use_contact: true           # pair the contact topic into each step (false: no contact sensor)
 sync_tolerance: 0.0         # s; 0 = scan and odom stamps must be equal (the simulator)
-control_period: 0.1         # s of stamp time between two states; 0 = every scan
+# control_period (s of stamp time between two states, default 0.1; 0 = every scan) comes from the shared
+# robot_limits parameter (launch arg control_period), as v_max and omega_max do.
 control_period_slack: 0.005 # s; a scan is due from control_period minus this on
 max_odom_jump: 1.0          # m between two steps; more restarts the episode; 0 = no check
 reset_timeout: 5.0          # wall s to wait for a reset's first observation, then reset again (same seed)

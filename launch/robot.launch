@@ -8,6 +8,7 @@
      odometry frame should be, or feed a localised odometry. -->
 <launch>
   <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3."/>
+  <arg name="robot" default="r1" doc="Namespace of the robot's topics (cmd_vel, nav_state, episode_result...): r1 gives /r1/cmd_vel."/>
   <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
   <arg name="scan" default="/scan" doc="The robot's sensor_msgs/LaserScan topic (a 180 degree front scan, as the simulator's)."/>
   <arg name="odom" default="/odom" doc="The robot's nav_msgs/Odometry topic (e.g. /RosAria/pose for RosAria)."/>
@@ -19,9 +20,17 @@
   <arg name="map_frame" default="odom" doc="Frame of goals, path and markers: the odometry's frame, unless a localisation provides map."/>
   <arg name="use_sim_time" default="false" doc="true only when the 'robot' is a simulator publishing /clock."/>
   <arg name="urdf" default="true" doc="Load the P3-DX-like model (urdf/p3dx.urdf) as robot_description; false when the robot's own launch loads one."/>
+  <arg name="v_max" default="" doc="Largest forward speed, m/s, shared by every node (robot_limits); empty = the configs' default."/>
+  <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
+  <arg name="control_period" default="" doc="Sim time between two control steps, s, shared by every node (robot_limits); empty = the default."/>
   <arg name="rviz" default="false" doc="Open rviz here (set its Fixed Frame to map_frame); usually it runs on the operator's machine."/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <include file="$(find drl_nav)/launch/robot_limits.launch">
+    <arg name="v_max" value="$(arg v_max)"/>
+    <arg name="omega_max" value="$(arg omega_max)"/>
+    <arg name="control_period" value="$(arg control_period)"/>
+  </include>
   <param if="$(arg urdf)" name="robot_description" textfile="$(find drl_nav)/urdf/p3dx.urdf"/>
 
   <node pkg="drl_nav" type="gazebo_env" name="gazebo_env" output="screen" required="true" clear_params="true">
@@ -34,11 +43,11 @@
     <param name="env/sector_fov_deg" value="$(arg sector_fov_deg)"/>
     <remap from="scan" to="$(arg scan)"/>
     <remap from="odom" to="$(arg odom)"/>
-    <remap from="nav_state" to="r1/nav_state"/>
-    <remap from="episode_result" to="r1/episode_result"/>
-    <remap from="goal_marker" to="r1/goal_marker"/>
-    <remap from="path" to="r1/path"/>
-    <remap from="status_marker" to="r1/status_marker"/>
+    <remap from="nav_state" to="$(arg robot)/nav_state"/>
+    <remap from="episode_result" to="$(arg robot)/episode_result"/>
+    <remap from="goal_marker" to="$(arg robot)/goal_marker"/>
+    <remap from="path" to="$(arg robot)/path"/>
+    <remap from="status_marker" to="$(arg robot)/status_marker"/>
   </node>
 
   <node pkg="drl_nav" type="agent_node" name="agent_node" output="screen" required="true" clear_params="true">
@@ -48,7 +57,11 @@
     <param name="model" value="$(arg model)"/>
     <param name="max_speed" value="$(arg max_speed)"/>
     <param name="stop_at_episode_end" value="true"/>
-    <remap from="r1/cmd_vel" to="$(arg cmd_vel)"/>
+    <remap from="cmd_vel" to="$(arg cmd_vel)"/>
+    <remap from="nav_state" to="$(arg robot)/nav_state"/>
+    <remap from="episode_result" to="$(arg robot)/episode_result"/>
+    <remap from="agent_ready" to="$(arg robot)/agent_ready"/>
+    <remap from="attention" to="$(arg robot)/attention"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drl_nav)/rviz/drl_nav.rviz -f $(arg map_frame)">

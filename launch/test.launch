@@ -9,6 +9,7 @@
      (docs/ros_usage.md says what else they must not share: /clock, /tf). -->
 <launch>
   <arg name="world" default="test1" doc="test1, test2, test3 (or train), or a path to a world YAML."/>
+  <arg name="robot" default="r1" doc="Namespace of the robot's topics (cmd_vel, nav_state, episode_result...): r1 gives /r1/cmd_vel."/>
   <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused)."/>
   <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
   <arg name="episodes" default="10" doc="Episodes to run, then the launch ends; 0 = run until Ctrl-C."/>
@@ -21,6 +22,9 @@
   <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config (map, scan, robot, path, goal, v and omega)."/>
   <arg name="record" default="false" doc="Record the run with rosbag record into bag_dir."/>
+  <arg name="v_max" default="" doc="Largest forward speed, m/s, shared by every node (robot_limits); empty = the configs' default."/>
+  <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
+  <arg name="control_period" default="" doc="Sim time between two control steps, s, shared by every node (robot_limits); empty = the default."/>
   <arg name="bag_dir" default="drl_nav_bags" doc="Folder of the bags of record:=true, created if missing (no shell involved); a relative path is relative to ROS_HOME (~/.ros by default)."/>
 
   <include file="$(find drl_nav)/launch/env.launch">
@@ -36,6 +40,10 @@
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="required" value="true"/>
     <arg name="wait_for_agent" value="true"/>
+    <arg name="robot" value="$(arg robot)"/>
+    <arg name="v_max" value="$(arg v_max)"/>
+    <arg name="omega_max" value="$(arg omega_max)"/>
+    <arg name="control_period" value="$(arg control_period)"/>
     <arg name="wait_for_subscribers" value="$(eval '[recorder]' if arg('record') else '[]')"/>
   </include>
 
@@ -45,6 +53,11 @@
     <param name="agent" value="$(arg agent)"/>
     <param name="model" value="$(arg model)"/>
     <param name="episodes" value="$(arg episodes)"/>
+    <remap from="cmd_vel" to="$(arg robot)/cmd_vel"/>
+    <remap from="nav_state" to="$(arg robot)/nav_state"/>
+    <remap from="episode_result" to="$(arg robot)/episode_result"/>
+    <remap from="agent_ready" to="$(arg robot)/agent_ready"/>
+    <remap from="attention" to="$(arg robot)/attention"/>
   </node>
 
   <!-- rosbag record of the run's topics, resolved in this namespace (a namespaced run records its own,
@@ -52,6 +65,6 @@
   <node if="$(arg record)" pkg="drl_nav" type="bag_recorder" name="recorder" output="screen" clear_params="true">
     <param name="bag_dir" value="$(arg bag_dir)"/>
     <param name="prefix" value="$(arg agent)"/>
-    <rosparam param="topics">[scan, odom, r1/cmd_vel, /tf, /tf_static, r1/nav_state, r1/episode_result, goal, map, /clock, movers, movers/ground_truth]</rosparam>
+    <rosparam param="topics" subst_value="true">[scan, odom, $(arg robot)/cmd_vel, /tf, /tf_static, $(arg robot)/nav_state, $(arg robot)/episode_result, goal, map, /clock, movers, movers/ground_truth]</rosparam>
   </node>
 </launch>

@@ -191,10 +191,10 @@ ROBOT_SIM = """<launch>
        own goal announcement moved away (a real robot has none; goals come from rviz). -->
   <remap from="scan" to="/p3dx/laser/scan"/>
   <remap from="odom" to="/p3dx/pose"/>
-  <remap from="r1/cmd_vel" to="/p3dx/cmd_vel"/>
   <remap from="goal" to="/sim/goal"/>
   <include file="$(find drl_nav)/launch/world.launch">
     <arg name="world" value="{world}"/>
+    <arg name="robot" value="/p3dx"/>  <!-- its command topic: /p3dx/cmd_vel -->
   </include>
 </launch>
 """

@@ -129,8 +129,10 @@ def test_first_realtime_episode_takes_the_steps_of_the_later_identical_ones(rosc
     assert wait_for_end(launch, roscore, 120) == 0
     found = results(launch.output())
     assert len(found) == 2, launch.output()[-3000:]
-    assert found[0][1:3] == found[1][1:3], found  # outcome and steps
-    assert found[0][4] == pytest.approx(found[1][4], abs=0.05), found  # path length, m
+    # Equal on an idle machine (252 and 252 at factors 1 and 2). Realtime on a loaded, shared CPU can shift any
+    # episode by a step (252 and 253 seen under a load average of 12); the start-up skew was 34 to 39 steps.
+    assert found[0][1] == found[1][1] and abs(found[0][2] - found[1][2]) <= 2, found  # outcome, steps
+    assert found[0][4] == pytest.approx(found[1][4], abs=0.2), found  # path length, m
 
 
 def test_real_time_factor_0_runs_lockstep_and_the_bag_names_are_resolved(roscore, tmp_path, gru_att_model):

@@ -20,6 +20,7 @@ from ..env.config import EnvConfig
 from .launch_end import end_launch
 from .params import read_config
 from .readiness import announce_ready
+from .shared_limits import apply_limits, read_robot_limits
 
 MODES = ("test", "train")
 
@@ -111,12 +112,12 @@ class AgentNode:
         self._episodes_done = 0
         from drl_nav.msg import EpisodeResult
 
-        self.cmd_pub = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
+        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
         self.attention_pub = rospy.Publisher("attention", Float32MultiArray, queue_size=1)
         wait_for_subscriber(self.cmd_pub)
         # Episodes are counted from EpisodeResult: a NavState may be dropped (queue of 1), a result is not.
-        self.result_sub = rospy.Subscriber("r1/episode_result", EpisodeResult, self._on_result, queue_size=10)
-        self.state_sub = rospy.Subscriber("r1/nav_state", NavState, self._on_state, queue_size=1, tcp_nodelay=True)
+        self.result_sub = rospy.Subscriber("episode_result", EpisodeResult, self._on_result, queue_size=10)
+        self.state_sub = rospy.Subscriber("nav_state", NavState, self._on_state, queue_size=1, tcp_nodelay=True)
 
     def announce_ready(self, description: str) -> None:
         """Tell gazebo_env (``~wait_for_agent``) that episodes may start: every topic is connected."""
@@ -153,19 +154,23 @@ class AgentNode:
 def main() -> None:
     """Run the agent node.
 
-    Subscribes: r1/nav_state (drl_nav/NavState): the 24-value state; a new episode number (or step 0)
+    Names are relative; the launch files remap them into the robot's namespace (robot:=r1: /r1/cmd_vel...).
+    Subscribes: nav_state (drl_nav/NavState): the 24-value state; a new episode number (or step 0)
       clears the history; a terminated or truncated state gets no command.
-    Publishes: r1/cmd_vel (geometry_msgs/Twist): linear.x = (a0 + 1) / 2 m/s (capped at ~max_speed),
+    Publishes: cmd_vel (geometry_msgs/Twist): linear.x = (a0 + 1) / 2 m/s (capped at ~max_speed),
       angular.z = a1 rad/s; attention (std_msgs/Float32MultiArray): GRU-Att's weights over the history;
-      r1/agent_ready (std_msgs/String, latched): the policy is loaded and every topic connected.
+      agent_ready (std_msgs/String, latched): the policy is loaded and every topic connected.
     Params: ~mode (test|train, "test"), ~agent (str, "gru_attention_td3"), ~model (checkpoint .pt or
       model dir, test mode), ~episodes (int: end the launch after this many; 0 = never), ~max_speed (m/s, 1.0),
-      ~env (dict of EnvConfig overrides, e.g. v_max / omega_max; keep them equal to gazebo_env's).
+      ~env (dict of EnvConfig overrides); robot_limits (parent namespace, see drl_nav.ros.shared_limits):
+      v_max and omega_max shared with world_node and gazebo_env (a different ~env/v_max is an error).
     """
     rospy.init_node("agent_node")
     try:
         config = read_config(AgentNodeConfig)
-        env_config = build_config(EnvConfig, config.env, source="%s ~env" % rospy.get_name())
+        env = apply_limits(read_robot_limits(), config.env, {"v_max": "v_max", "omega_max": "omega_max"},
+                           rospy.get_name(), prefix="env/")
+        env_config = build_config(EnvConfig, env, source="%s ~env" % rospy.get_name())
         if config.mode == "train":
             from .agent_training import run_training_node
 

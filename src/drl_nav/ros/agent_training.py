@@ -35,7 +35,7 @@ def run_training_node(config, env_config: EnvConfig) -> None:
                             extra_config={"trained_over": "ros", "env": config_to_dict(env_config)},
                             sector_range_scale=env_config.sector_range_scale, omega_max=env_config.omega_max,
                             resume=config.resume)
-    cmd = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
+    cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
     wait_for_subscriber(cmd)
     state = {"episode": None, "epochs_logged": trainer.epoch}
 
@@ -63,7 +63,7 @@ def run_training_node(config, env_config: EnvConfig) -> None:
         twist.angular.z = command.omega
         cmd.publish(twist)
 
-    state_sub = rospy.Subscriber("r1/nav_state", NavState, on_state, queue_size=1, tcp_nodelay=True)
+    state_sub = rospy.Subscriber("nav_state", NavState, on_state, queue_size=1, tcp_nodelay=True)
     rospy.loginfo("agent_node: training %s into %s" % (config.agent, out))
     announce_ready([cmd, state_sub], "agent_node", "%s training into %s" % (config.agent, out))
     rospy.spin()

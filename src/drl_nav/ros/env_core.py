@@ -34,6 +34,7 @@ from typing import Any, Deque, Dict, List, NamedTuple, Optional, Tuple
 
 from ..env import OUTCOME_RUNNING, EnvConfig, EpisodeTracker
 from ..env.state import goal_distance_and_angle
+from ..sim.config import SimConfig
 from .env_sync import NS_PER_S, ControlPeriodGate, Observation, ScanMonitor, StampPairer, odometry_problem
 
 
@@ -69,8 +70,9 @@ class GazeboEnvConfig:
     ``env.laser_collision_range``)."""
     sync_tolerance: float = 0.0
     """Largest stamp difference of a paired scan and odometry, s; 0: equal stamps only (the simulator)."""
-    control_period: float = 0.1
-    """Stamp time between two states, s (every 3rd scan of the 30 Hz realtime world); 0: every scan."""
+    control_period: float = SimConfig.control_period
+    """Stamp time between two states, s (every 3rd scan of the 30 Hz realtime world); 0: every scan.
+    The node takes it from ``robot_limits/control_period`` when that is set."""
     control_period_slack: float = 0.005
     """A scan counts as due from ``control_period`` minus this on, s (rounding, sensor jitter)."""
     max_odom_jump: float = 1.0

@@ -36,8 +36,9 @@ from .env_core import (
 )
 from .env_msgs import episode_result_msg, fill_nav_state, goal_marker_msg, path_msg, status_marker_msg
 from .env_sync import centre_float32_scan
-from .params import read_config
+from .params import private_params
 from .readiness import ReadyWaiter, wait_until_subscribed
+from .shared_limits import apply_limits, read_robot_limits
 
 NAV_STATE_SIZE = 24
 """Length of NavState.state (a fixed-size float32 array in the message)."""
@@ -260,7 +261,9 @@ class GazeboEnvNode(EnvOutputs):
 
 def load_config():
     """The node's config, its EnvConfig and the step limit, from ``~params``; errors name the key."""
-    config = read_config(GazeboEnvConfig)
+    shared = {"control_period": "control_period", "v_max": "env/v_max", "omega_max": "env/omega_max"}
+    values = apply_limits(read_robot_limits(), private_params(), shared, rospy.get_name())
+    config = build_config(GazeboEnvConfig, values, source="%s ~params" % rospy.get_name())
     env_config = build_config(EnvConfig, config.env, source="%s ~env" % rospy.get_name())
     if state_size(env_config) != NAV_STATE_SIZE:
         raise ConfigError("%s ~env: n_sectors must be %d (NavState.state holds %d values), got %d"
@@ -303,6 +306,9 @@ def main() -> None:
       ~viz_period (wall s, 0.2), ~text_marker (bool, true), ~env (dict of drl_nav.env.EnvConfig fields:
       max_steps, goal_tolerance (m), laser_collision_range (m; set it on a robot without a contact sensor),
       sector_fov_deg, reward...).
+    robot_limits (parent namespace, see drl_nav.ros.shared_limits): v_max, omega_max and control_period shared
+      with world_node and agent_node; they set ~env/v_max, ~env/omega_max and ~control_period (a different
+      value of those here is an error).
     A real robot: ~auto_reset false, ~use_contact false, ~env/laser_collision_range e.g. 0.3,
       ~sync_tolerance e.g. 0.05, remap scan/odom to the robot's topics, goals from rviz's 2D Nav Goal.
     """

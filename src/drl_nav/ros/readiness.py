@@ -2,10 +2,11 @@
 
 A paused Gazebo waits for its client; here the world node starts paused (``~paused``) and gazebo_env
 (``~wait_for_agent``) holds the first reset until the agent node announces, on the latched topic
-``r1/agent_ready``, that its policy is loaded and warmed up and that its command, state and result
-topics are connected.  gazebo_env then calls the world's ``unpause_physics`` and resets: episode 1
-runs exactly as every later episode.  A recorder (``~wait_for_subscribers``) is waited for too, until it
-is connected to every publisher of the topics it records.
+``agent_ready`` (``/r1/agent_ready`` with robot:=r1), that its policy is loaded and warmed up and that
+its command, state and result topics are connected.  gazebo_env then calls the world's
+``unpause_physics`` and resets: episode 1 runs exactly as every later episode.  A recorder
+(``~wait_for_subscribers``) is waited for too, until it is connected to every publisher of the topics
+it records.
 """
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from typing import Callable, List, Optional, Sequence
 import rospy
 from std_msgs.msg import String
 
-AGENT_READY_TOPIC = "r1/agent_ready"
+AGENT_READY_TOPIC = "agent_ready"
 """The agent's latched std_msgs/String (its description), published once it can answer every state."""
 POLL_PERIOD = 0.05
 """Wall seconds between two checks of a connection count."""
@@ -47,7 +48,7 @@ _ANNOUNCERS: List[rospy.Publisher] = []
 
 
 def announce_ready(endpoints: Sequence, who: str, description: str) -> bool:
-    """Once every endpoint is connected, publish ``description`` on the latched ``r1/agent_ready``.
+    """Once every endpoint is connected, publish ``description`` on the latched ``agent_ready``.
 
     Returns False (nothing published) when the node shuts down first.
     """

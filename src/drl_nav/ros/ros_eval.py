@@ -25,6 +25,8 @@ from ..eval.records import EpisodeRecord
 from ..eval.runner import WorldEnvs
 from .launcher import PrivateRosMaster
 
+ROBOT = "r1"
+"""Namespace of the robot's topics in the evaluated launch (test.launch's ``robot``)."""
 EPISODE_TIMEOUT_S = 120.0
 """Wall seconds an episode may take over ROS before the run is abandoned with an error."""
 
@@ -58,9 +60,9 @@ class RosEvaluation:
         rospy.init_node("drl_nav_evaluate", anonymous=True, disable_signals=True)
         self._lock = threading.Lock()
         self._reset_buffers()
-        self._subs = [rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=10000),
-                      rospy.Subscriber("/r1/nav_state", NavState, self._on_state, queue_size=10000),
-                      rospy.Subscriber("/r1/episode_result", EpisodeResult, self._on_result, queue_size=1000)]
+        self._subs = [rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=10000),
+                      rospy.Subscriber(ROBOT + "/nav_state", NavState, self._on_state, queue_size=10000),
+                      rospy.Subscriber(ROBOT + "/episode_result", EpisodeResult, self._on_result, queue_size=1000)]
         return self
 
     def __exit__(self, *exc) -> None:
@@ -98,7 +100,7 @@ class RosEvaluation:
             self._reset_buffers()
             # The nodes run in ROS_HOME, not here: every path they get is absolute.
             launch = self.master.launch("test.launch", {
-                "world": os.path.abspath(envs.world.path), "agent": agent.kind,
+                "world": os.path.abspath(envs.world.path), "agent": agent.kind, "robot": ROBOT,
                 "model": os.path.abspath(find_checkpoint(agent.model)),
                 "episodes": len(specs), "mode": "lockstep", "noise_std": noise_std, "dropout": dropout,
                 "episode_seeds": "[%s]" % ",".join(str(s.seed) for s in specs),

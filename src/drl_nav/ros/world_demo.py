@@ -55,7 +55,7 @@ def run_world_demo(out_dir: str, world: str = "train", seconds: float = 4.0, see
 
         for topic, kind in TOPICS + (("/contact", Contact),):
             rospy.Subscriber(topic, kind, recorder(topic), queue_size=50)
-        cmd = rospy.Publisher("/r1/cmd_vel", Twist, queue_size=1)
+        cmd = rospy.Publisher("r1/cmd_vel", Twist, queue_size=1)
         deadline = time.monotonic() + 30
         while "/scan" not in counts and time.monotonic() < deadline:
             time.sleep(0.05)

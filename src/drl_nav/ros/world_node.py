@@ -23,6 +23,7 @@ from ..sim.types import Pose2D
 from . import conversions as conv
 from .mover_msgs import mover_array_msg, mover_markers_msg
 from .params import read_config
+from .shared_limits import apply_limits, read_robot_limits
 
 MODES = ("realtime", "lockstep")
 
@@ -112,7 +113,7 @@ class WorldNode:
         self.reset_srv = rospy.Service("reset_world", ResetWorld, self._on_reset)
         self.pause_srvs = [rospy.Service("pause_physics", Empty, self._on_pause),
                            rospy.Service("unpause_physics", Empty, self._on_unpause)]
-        self.cmd_sub = rospy.Subscriber("r1/cmd_vel", Twist, self._on_cmd_vel, queue_size=10, tcp_nodelay=True)
+        self.cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd_vel, queue_size=10, tcp_nodelay=True)
 
     # ----------------------------------------------------------------- callbacks
     def _on_cmd_vel(self, msg: Twist) -> None:
@@ -203,7 +204,7 @@ class WorldNode:
     def spin(self) -> None:
         if self.config.lockstep:
             if self.config.mode == "realtime":
-                rospy.loginfo("world_node: real_time_factor 0: running in lockstep (each r1/cmd_vel advances one "
+                rospy.loginfo("world_node: real_time_factor 0: running in lockstep (each cmd_vel advances one "
                               "control period), so the world never runs ahead of the agent")
             rospy.spin()
             return
@@ -233,7 +234,10 @@ class WorldNode:
 def load_world_and_sim_config(config: WorldNodeConfig):
     """The world and the simulator config a :class:`WorldNodeConfig` names; errors name the file and key."""
     world = World.load(config.world)
-    sim_config = build_config(SimConfig, config.sim, source="%s ~sim" % rospy.get_name())
+    sim = apply_limits(read_robot_limits(), config.sim, {"v_max": "robot/v_max", "omega_max": "robot/omega_max",
+                                                         "control_period": "control_period"}, rospy.get_name(),
+                       prefix="sim/")
+    sim_config = build_config(SimConfig, sim, source="%s ~sim" % rospy.get_name())
     return world, sim_config
 
 
@@ -248,7 +252,8 @@ def main() -> None:
       and movers/ground_truth (drl_nav/MoverArray: pose, velocity m/s and size m of each), every tick,
       tf map -> odom -> base_link -> laser.
     Subscribes:
-      r1/cmd_vel (geometry_msgs/Twist): linear.x m/s clipped to [0, 1], angular.z rad/s clipped to [-1, 1].
+      cmd_vel (geometry_msgs/Twist; world.launch remaps it to ROBOT/cmd_vel, /r1/cmd_vel by default): linear.x
+        m/s clipped to [0, v_max], angular.z rad/s clipped to [-omega_max, omega_max] (robot_limits).
     Services:
       reset_world (drl_nav/ResetWorld): new episode, optional seed; returns start, goal, episode, stamp.
       pause_physics, unpause_physics (std_srvs/Empty): stop and restart the realtime clock, as Gazebo's.
@@ -257,6 +262,9 @@ def main() -> None:
       ~paused (bool, false; realtime: start paused until unpause_physics), ~watchdog_timeout (s, 0.5),
       ~publish_clock (bool, true), ~publish_tf (bool, true), ~map_frame/~odom_frame/~base_frame/~laser_frame,
       ~sim (dict of SimConfig overrides, e.g. {laser: {noise_std: 0.05, beams: 360}}).
+      robot_limits (parent namespace, see drl_nav.ros.shared_limits): v_max, omega_max and control_period
+      shared with gazebo_env and agent_node; they set ~sim/robot/v_max, ~sim/robot/omega_max and
+      ~sim/control_period, and a different value of those here is an error.
     """
     rospy.init_node("world_node")
     try:
