@@ -65,6 +65,10 @@
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drl_nav)/rviz/drl_nav.rviz -f $(arg map_frame)">
+    <!-- The display config names the default robot's topics (r1/...); these follow robot:=. -->
+    <remap from="r1/path" to="$(arg robot)/path"/>
+    <remap from="r1/goal_marker" to="$(arg robot)/goal_marker"/>
+    <remap from="r1/status_marker" to="$(arg robot)/status_marker"/>
     <remap from="scan" to="$(arg scan)"/>
     <remap from="odom" to="$(arg odom)"/>
   </node>

@@ -38,5 +38,10 @@
   <!-- The P3-DX-like model for rviz's RobotModel display; all its links are frames the world node broadcasts. -->
   <param name="robot_description" textfile="$(find drl_nav)/urdf/p3dx.urdf"/>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drl_nav)/rviz/drl_nav.rviz"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drl_nav)/rviz/drl_nav.rviz">
+    <!-- The display config names the default robot's topics (r1/...); these follow robot:=. -->
+    <remap from="r1/path" to="$(arg robot)/path"/>
+    <remap from="r1/goal_marker" to="$(arg robot)/goal_marker"/>
+    <remap from="r1/status_marker" to="$(arg robot)/status_marker"/>
+  </node>
 </launch>
