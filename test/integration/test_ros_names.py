@@ -55,3 +55,44 @@ def test_a_node_that_disagrees_with_robot_limits_ends_naming_both(roscore, model
         assert process.wait(timeout=60) != 0
         output = process.output()
         assert mine in output and "/robot_limits/v_max is 0.5" in output, output[-2000:]
+
+
+TRAIN_IN_NAMESPACE = """<launch>
+  <!-- One robot's training stack in its own namespace; /clock and /tf move into it (they are global in ROS). -->
+  <group ns="{ns}">
+    <remap from="/clock" to="clock"/>
+    <remap from="/tf" to="tf"/>
+    <remap from="/tf_static" to="tf_static"/>
+    <include file="$(find drl_nav)/launch/train.launch">
+      <arg name="agent" value="td3"/><arg name="seed" value="{seed}"/><arg name="epochs" value="1"/>
+      <arg name="epoch_steps" value="300"/><arg name="eval_episodes" value="1"/><arg name="select_episodes" value="0"/>
+      <arg name="out" value="{out}"/>
+    </include>
+  </group>
+</launch>
+"""
+
+
+@pytest.mark.slow
+def test_two_robots_train_side_by_side_on_one_master(roscore, tmp_path):
+    """Two train.launch stacks under /run_a and /run_b, each its own roslaunch: each trains and ends by itself."""
+    import csv
+
+    launches = {}
+    for ns, seed in (("run_a", 1), ("run_b", 2)):
+        wrapper = tmp_path / ("%s.launch" % ns)
+        wrapper.write_text(TRAIN_IN_NAMESPACE.format(ns=ns, seed=seed, out=tmp_path / ns))
+        launches[ns] = roscore.launch(str(wrapper), name=ns)
+    for ns in launches:
+        roscore.wait_for_topic("/%s/r1/cmd_vel" % ns, timeout=120)
+    topics = dict(roscore.master.getPublishedTopics(""))
+    assert not [t for t in topics if t.startswith(("/r1/", "/scan", "/clock"))], sorted(topics)
+    for ns, launch in launches.items():
+        try:
+            assert launch.wait(timeout=300) == 0, launch.output()[-3000:]
+        except subprocess.TimeoutExpired:
+            raise AssertionError("%s did not end\n%s" % (ns, roscore.logs())) from None
+        assert "agent_node: finished: training done" in launch.output()
+        rows = list(csv.DictReader(open(tmp_path / ns / "log.csv")))
+        assert len(rows) == 1 and int(rows[0]["env_steps"]) >= 300, rows
+        assert (tmp_path / ns / "checkpoints" / "best.pt").is_file()
