@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from drl_nav.env.path_distance import PathDistance, distance_field
+from drl_nav.env.path_distance import PathDistance
+from drl_nav.sim.shortest_path import distance_field
 
 
 def test_distance_field_on_open_ground_is_the_octile_distance():

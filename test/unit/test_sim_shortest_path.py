@@ -1,37 +1,69 @@
-"""The SPL reference path (8-connected A* on the inflated map) and the footprint clearance."""
+"""The SPL reference path (8-connected shortest path on the inflated map) and the footprint clearance."""
 from __future__ import annotations
 
+import heapq
 import math
 
 import numpy as np
 import pytest
 
 from drl_nav.eval.clearance import min_footprint_clearance
-from drl_nav.eval.shortest_path import astar_length, octile_distance, shortest_path_length
 from drl_nav.sim.geometry import disc_clearance
 from drl_nav.sim.occupancy import OccupancyGrid
+from drl_nav.sim.shortest_path import grid_path_length, shortest_path_length
 from drl_nav.sim.simulator import Simulator
 from drl_nav.sim.world import World
 
 
-def test_astar_on_an_empty_grid_is_the_octile_distance():
+def test_grid_path_on_an_empty_grid_is_the_octile_distance():
     free = np.ones((5, 7), dtype=bool)
-    assert astar_length(free, (0, 0), (4, 6)) == pytest.approx(2 + 4 * math.sqrt(2))
-    assert octile_distance((0, 0), (4, 6)) == pytest.approx(2 + 4 * math.sqrt(2))
+    assert grid_path_length(free, (0, 0), (4, 6)) == pytest.approx(2 + 4 * math.sqrt(2))
 
 
-def test_astar_goes_through_the_only_gap_of_a_wall():
+def test_grid_path_goes_through_the_only_gap_of_a_wall():
     free = np.ones((5, 5), dtype=bool)
     free[0:4, 2] = False  # column 2 is blocked except in the top row (row 4)
     # (0,0) -> (4,2) -> (0,4): 2 diagonals + 2 straight moves each way.
-    assert astar_length(free, (0, 0), (0, 4)) == pytest.approx(4 + 4 * math.sqrt(2))
+    assert grid_path_length(free, (0, 0), (0, 4)) == pytest.approx(4 + 4 * math.sqrt(2))
 
 
-def test_astar_unreachable_or_blocked_ends_are_infinite():
+def test_grid_path_unreachable_or_blocked_ends_are_infinite():
     free = np.ones((4, 4), dtype=bool)
     free[:, 2] = False
-    assert astar_length(free, (0, 0), (0, 3)) == math.inf
-    assert astar_length(free, (0, 2), (0, 0)) == math.inf
+    assert grid_path_length(free, (0, 0), (0, 3)) == math.inf
+    assert grid_path_length(free, (0, 2), (0, 0)) == math.inf
+    assert grid_path_length(free, (0, 0), (0, 2)) == math.inf  # a blocked goal
+    assert grid_path_length(free, (0, 0), (4, 0)) == math.inf  # off the grid
+
+
+def _dijkstra_cells(free, start, goal):
+    """Reference: textbook Dijkstra over the 8-connected free cells, length in cells."""
+    best = {start: 0.0}
+    frontier = [(0.0, start)]
+    while frontier:
+        g, (r, c) = heapq.heappop(frontier)
+        if (r, c) == goal:
+            return g
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                nr, nc = r + dr, c + dc
+                if (dr or dc) and 0 <= nr < free.shape[0] and 0 <= nc < free.shape[1] and free[nr, nc]:
+                    ng = g + (math.sqrt(2.0) if dr and dc else 1.0)
+                    if ng < best.get((nr, nc), math.inf):
+                        best[(nr, nc)] = ng
+                        heapq.heappush(frontier, (ng, (nr, nc)))
+    return math.inf
+
+
+def test_a_serpentine_longer_than_four_grid_perimeters_is_still_exact():
+    # Walls on every other row, each with one gap at alternating ends: the path winds through all corridors.
+    free = np.ones((41, 41), dtype=bool)
+    for row in range(1, 41, 2):
+        free[row, :] = False
+        free[row, 40 if row % 4 == 1 else 0] = True
+    length = grid_path_length(free, (0, 0), (40, 0))
+    assert length > 4 * (41 + 41)
+    assert length == pytest.approx(_dijkstra_cells(free, (0, 0), (40, 0)), rel=1e-12)
 
 
 def test_shortest_path_length_in_metres_with_stubs_and_goal_tolerance():
@@ -63,3 +95,21 @@ def test_min_footprint_clearance_matches_brute_force():
     grid = world.grid
     brute = min(disc_clearance(sim.blocked, grid.resolution, (0.0, 0.0), x, y, 15.0) for x, y in zip(xs, ys))
     assert min_footprint_clearance(sim.blocked, grid, 0.25, xs, ys) == pytest.approx(brute - 0.25, abs=1e-9)
+
+
+# Lengths (m, goal tolerance 0.3 m) that the previous A* implementation gave on the shipped worlds, recorded before
+# it was replaced by the distance field: the SPL figures must not change.
+_ASTAR_LENGTHS = {
+    ("test1", 0): 10.187147687483156, ("test1", 1): 7.912701144002976, ("test1", 2): 3.5589277017648646,
+    ("test2", 0): 25.21822868876596, ("test3", 0): 27.824978336205643,
+}
+
+
+@pytest.mark.parametrize("world_name, seed", sorted(_ASTAR_LENGTHS))
+def test_shortest_path_lengths_on_shipped_worlds_match_the_former_astar(world_name, seed):
+    world = World.load(world_name)
+    sim = Simulator(world)
+    episode = sim.reset(seed)
+    length = shortest_path_length(sim.blocked, world.grid, sim.config.robot.radius,
+                                  (episode.start.x, episode.start.y), episode.goal, goal_tolerance=0.3)
+    assert length == pytest.approx(_ASTAR_LENGTHS[(world_name, seed)], rel=1e-12)

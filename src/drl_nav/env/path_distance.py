@@ -3,7 +3,8 @@
 The straight-line distance d is a poor guide behind a wall: every step of the detour makes d grow, so a
 progress reward k * (d - d') punishes exactly the route that reaches the goal, and an agent learns to stop
 in front of the wall.  Training may use the path distance instead: a distance field over the episode's map
-(boxes included, inflated by the robot radius), computed once per episode on a coarser grid.  It is
+(boxes included, inflated by the robot radius), computed once per episode on a coarser grid
+(:func:`drl_nav.sim.shortest_path.distance_field`, the routine SPL uses too).  It is
 privileged information of the simulator, used only in the training reward: the agents never see it.
 """
 from __future__ import annotations
@@ -15,34 +16,7 @@ import cv2
 import numpy as np
 
 from ..sim.geometry import inflate
-
-_SQRT2 = math.sqrt(2.0)
-
-
-def distance_field(free: np.ndarray, goal_rc: Sequence[int], cell: float) -> np.ndarray:
-    """Per cell, the 8-connected path length (m) through ``free`` cells to ``goal_rc`` (``inf``: no path).
-
-    Vectorised Bellman-Ford: every sweep relaxes each cell from its 8 neighbours, until nothing changes.
-    """
-    height, width = free.shape
-    dist = np.full((height + 2, width + 2), np.inf)
-    blocked = np.ones_like(dist, dtype=bool)
-    blocked[1:-1, 1:-1] = ~free
-    r, c = int(goal_rc[0]) + 1, int(goal_rc[1]) + 1
-    dist[r, c] = 0.0
-    inner = dist[1:-1, 1:-1]
-    shifts = [(dr, dc, cell * (_SQRT2 if dr and dc else 1.0))
-              for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
-    for _ in range(4 * (height + width)):
-        best = inner.copy()
-        for dr, dc, cost in shifts:
-            np.minimum(best, dist[1 + dr:height + 1 + dr, 1 + dc:width + 1 + dc] + cost, out=best)
-        best[blocked[1:-1, 1:-1]] = np.inf
-        best[r - 1, c - 1] = 0.0
-        if np.array_equal(best, inner):
-            break
-        inner[...] = best
-    return dist[1:-1, 1:-1].copy()
+from ..sim.shortest_path import distance_field
 
 
 class PathDistance:

@@ -13,10 +13,9 @@ from .noise import noise_sweep
 from .policies import LearnedPolicy, Policy, load_policy
 from .protocol import DEFAULT_EVAL_SEED, EpisodeSpec, ProtocolConfig, episode_plan
 from .report import format_main_table, write_report
-from .shortest_path import astar_length, shortest_path_length
 
 __all__ = [
     "DEFAULT_EVAL_SEED", "DWAConfig", "DWAPolicy", "EpisodeSpec", "LearnedPolicy", "Policy",
-    "ProtocolConfig", "astar_length", "collect_metrics", "episode_plan", "evaluate", "format_main_table",
-    "load_policy", "noise_sweep", "shortest_path_length", "spl", "summarise", "write_report",
+    "ProtocolConfig", "collect_metrics", "episode_plan", "evaluate", "format_main_table",
+    "load_policy", "noise_sweep", "spl", "summarise", "write_report",
 ]

@@ -40,7 +40,7 @@ class EpisodeRecord:
     path_length: float
     """Distance the robot travelled, m."""
     shortest_path_length: float
-    """Shortest collision-free path (A*, inflated map), m; ``inf`` if unknown."""
+    """Shortest collision-free path (8-connected, inflated map), m; ``inf`` if unknown."""
     mean_abs_omega: float
     """Mean |omega| of the commands, rad/s (a smoothness figure)."""
     min_clearance: float

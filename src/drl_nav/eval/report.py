@@ -272,7 +272,7 @@ def write_report(out: str) -> str:
         "## All agents and worlds", "",
         "Rates are of the episodes; R_ep is the mean return; N_step the mean steps (and, for successes, steps to "
         "the goal); N_coll the collision episodes; SPL = mean(S_i l_i / max(p_i, l_i)) with l_i the 8-connected "
-        "A* path on the map inflated by the robot radius; |omega| the mean commanded |omega| (smoothness); "
+        "shortest path on the map inflated by the robot radius; |omega| the mean commanded |omega| (smoothness); "
         "min clear the mean over episodes of the smallest gap between footprint and obstacle.", "",
         markdown_table(MAIN_HEADER, main_table_rows(metrics, labels)), "",
     ]

@@ -6,12 +6,12 @@ from typing import Any, Dict, Optional, Tuple
 import numpy as np
 
 from ..env.nav_env import NavEnv
+from ..sim.shortest_path import shortest_path_length
 from ..sim.types import Scan
 from ..sim.world import World
 from .clearance import min_footprint_clearance
 from .protocol import EpisodeSpec
 from .records import EpisodeRecord
-from .shortest_path import shortest_path_length
 
 
 class ScanTap:

@@ -1,0 +1,80 @@
+"""Shortest collision-free paths on an occupancy grid: the one routine behind SPL and the path-distance reward.
+
+:func:`distance_field` gives, for every cell, the 8-connected path length to one goal cell (moves cost 1 or
+sqrt 2 cells; corners may be cut, as in the simulator's reachability test).  Evaluation reads one cell of it
+(:func:`shortest_path_length`, the reference path of SPL, on the full-resolution map); the training reward reads
+the whole field on a coarser grid (:class:`drl_nav.env.path_distance.PathDistance`).  Both inflate the map by the
+robot radius (:func:`drl_nav.sim.geometry.inflate`), so a free cell is one where the footprint's centre may stand.
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from .geometry import inflate
+from .occupancy import OccupancyGrid
+
+_SQRT2 = math.sqrt(2.0)
+
+
+def distance_field(free: np.ndarray, goal_rc: Sequence[int], cell: float = 1.0) -> np.ndarray:
+    """Per cell, the 8-connected path length through ``free`` cells to ``goal_rc``, in units of ``cell``
+    (``inf``: no path).  ``cell``: the side of one cell (m, or 1.0 for lengths in cells).
+
+    Vectorised Bellman-Ford: every sweep relaxes each cell from its 8 neighbours, until nothing changes (a
+    shortest path visits a cell at most once, so at most one sweep per cell).
+    """
+    height, width = free.shape
+    dist = np.full((height + 2, width + 2), np.inf)
+    blocked = np.ones_like(dist, dtype=bool)
+    blocked[1:-1, 1:-1] = ~free
+    r, c = int(goal_rc[0]) + 1, int(goal_rc[1]) + 1
+    dist[r, c] = 0.0
+    inner = dist[1:-1, 1:-1]
+    shifts = [(dr, dc, cell * (_SQRT2 if dr and dc else 1.0))
+              for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+    for _ in range(max(4 * (height + width), height * width)):
+        best = inner.copy()
+        for dr, dc, cost in shifts:
+            np.minimum(best, dist[1 + dr:height + 1 + dr, 1 + dc:width + 1 + dc] + cost, out=best)
+        best[blocked[1:-1, 1:-1]] = np.inf
+        best[r - 1, c - 1] = 0.0
+        if np.array_equal(best, inner):
+            break
+        inner[...] = best
+    return dist[1:-1, 1:-1].copy()
+
+
+def grid_path_length(free: np.ndarray, start_rc: Sequence[int], goal_rc: Sequence[int]) -> float:
+    """Length in cells of the shortest 8-connected path through ``free`` cells (``inf`` if none, or if an end
+    is off the grid or not free)."""
+    height, width = free.shape
+    for r, c in (start_rc, goal_rc):
+        if not (0 <= r < height and 0 <= c < width) or not free[r, c]:
+            return math.inf
+    return float(distance_field(free, goal_rc)[tuple(start_rc)])
+
+
+def shortest_path_length(
+    blocked: np.ndarray, grid: OccupancyGrid, robot_radius: float,
+    start_xy: Sequence[float], goal_xy: Sequence[float], goal_tolerance: float = 0.0,
+) -> float:
+    """Shortest collision-free path from ``start_xy`` to within ``goal_tolerance`` of ``goal_xy``, m.
+
+    ``blocked`` is the episode's blocked grid (boxes included) on ``grid``'s cells.  The length is the
+    grid path between the two cells' centres, plus the straight stubs from the exact start and goal
+    points to those centres, minus the goal tolerance (the episode ends that far from the goal);
+    ``inf`` when the goal cannot be reached.
+    """
+    free = ~inflate(blocked, robot_radius / grid.resolution)
+    start_rc = grid.world_to_cell(start_xy[0], start_xy[1])
+    goal_rc = grid.world_to_cell(goal_xy[0], goal_xy[1])
+    cells = grid_path_length(free, start_rc, goal_rc)
+    if not math.isfinite(cells):
+        return math.inf
+    sx, sy = grid.cell_center(*start_rc)
+    gx, gy = grid.cell_center(*goal_rc)
+    stubs = math.hypot(start_xy[0] - sx, start_xy[1] - sy) + math.hypot(goal_xy[0] - gx, goal_xy[1] - gy)
+    return max(cells * grid.resolution + stubs - goal_tolerance, 0.0)
