@@ -31,7 +31,7 @@ def test_training_wall_time_of_the_recipe_and_the_fast_setting_side_by_side():
     entry = results["td3"]
     assert entry["wall_s_per_100k_steps"] > 0 and entry["wall_s_per_100k_steps_fast"] > 0
     assert entry["wall_speedup_fast"] == entry["wall_s_per_100k_steps"] / entry["wall_s_per_100k_steps_fast"]
-    assert entry["wall_bench_steps"] == 300
+    assert entry["wall_bench_steps"] == 300 and entry["cpu_s_per_100k_steps_fast"] > 0
     merged = dict(bench_train(agents=("td3",), batch_size=16, history_length=4, seconds=0.05, naive=False))
     merged["td3"].update(entry)
     assert "s/100k recipe" in format_results(merged)

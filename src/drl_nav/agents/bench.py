@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import tempfile
 import time
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import torch
@@ -158,10 +158,12 @@ def format_results(results: Dict[str, Dict[str, float]]) -> str:
             "%.2fx" % r["speedup_vs_naive"] if "speedup_vs_naive" in r else "-"))
     walls = {name: r for name, r in results.items() if "wall_s_per_100k_steps" in r}
     if walls:
-        lines += ["", "%-26s %14s %14s %9s" % ("training run", "s/100k recipe", "s/100k fast", "speed-up")]
+        lines += ["", "%-26s %14s %14s %9s %14s %14s %9s" % ("training run", "s/100k recipe", "s/100k fast",
+                                                            "speed-up", "cpu s recipe", "cpu s fast", "speed-up")]
         for name, r in walls.items():
-            lines.append("%-26s %14.0f %14.0f %8.2fx" % (name, r["wall_s_per_100k_steps"],
-                                                         r["wall_s_per_100k_steps_fast"], r["wall_speedup_fast"]))
+            lines.append("%-26s %14.0f %14.0f %8.2fx %14.0f %14.0f %8.2fx" % (
+                name, r["wall_s_per_100k_steps"], r["wall_s_per_100k_steps_fast"], r["wall_speedup_fast"],
+                r["cpu_s_per_100k_steps"], r["cpu_s_per_100k_steps_fast"], r["cpu_speedup_fast"]))
     return "\n".join(lines)
 
 
@@ -178,10 +180,12 @@ def fast_overrides(path: str = FAST_RECIPE) -> Dict[str, Dict[str, Any]]:
 
 
 def training_wall_s(agent: str, overrides: Dict[str, Dict[str, Any]], epochs: int = 3, steps_per_epoch: int = 1000,
-                    start_steps: int = 200, world: str = "train", seed: int = 0) -> float:
-    """Wall seconds of a real ``epochs`` x ``steps_per_epoch`` training run (evaluation included), updates from
-    env step ``start_steps`` on; the epoch's evaluation and selection episodes are the recipe's, scaled to the
-    shorter epoch (10 and 50 per 5000 steps), so evaluation weighs what it weighs in a real run."""
+                    start_steps: int = 200, world: str = "train", seed: int = 0) -> Tuple[float, float]:
+    """(wall s, CPU s of this process) of a real ``epochs`` x ``steps_per_epoch`` training run (evaluation
+    included), updates from env step ``start_steps`` on; the epoch's evaluation and selection episodes are the
+    recipe's, scaled to the shorter epoch (10 and 50 per 5000 steps), so evaluation weighs what it weighs in a
+    real run.  The CPU time leaves out an evaluation worker process: on an otherwise idle machine with a core
+    for each, it is the run's wall time, and other jobs on the machine disturb it much less."""
     from drl_nav.agents.trainer import Trainer
     from drl_nav.config import build_config
     from drl_nav.env import NavEnv
@@ -196,21 +200,24 @@ def training_wall_s(agent: str, overrides: Dict[str, Dict[str, Any]], epochs: in
     trainer_config = build_config(TrainerConfig, trainer_values, source="trainer")
     with tempfile.TemporaryDirectory(prefix="drl_nav-bench-") as run_dir:
         trainer = Trainer(agent_config, trainer_config, lambda: NavEnv.from_world(world, seed=seed), run_dir)
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.process_time()
         trainer.run()
-        return time.perf_counter() - start
+        return time.perf_counter() - start, time.process_time() - cpu_start
 
 
 def bench_training_wall(agents: Sequence[str] = AGENT_NAMES, epochs: int = 3, steps_per_epoch: int = 1000,
                         fast_recipe: str = FAST_RECIPE) -> Dict[str, Dict[str, float]]:
     """Per agent: ``wall_s_per_100k_steps`` of the recipe's setting and ``wall_s_per_100k_steps_fast`` of the fast
-    one, measured one after the other in this call (see :func:`training_wall_s`), and their ratio."""
+    one, measured one after the other in this call (see :func:`training_wall_s`), and their ratio; the same for
+    the training process's CPU time (``cpu_s_per_100k_steps``...)."""
     fast = fast_overrides(fast_recipe)
     per_100k = 1e5 / (epochs * steps_per_epoch)
     results: Dict[str, Dict[str, float]] = {}
     for agent in agents:
-        today = training_wall_s(agent, {}, epochs, steps_per_epoch) * per_100k
-        quick = training_wall_s(agent, fast, epochs, steps_per_epoch) * per_100k
+        today, today_cpu = (x * per_100k for x in training_wall_s(agent, {}, epochs, steps_per_epoch))
+        quick, quick_cpu = (x * per_100k for x in training_wall_s(agent, fast, epochs, steps_per_epoch))
         results[agent] = {"wall_s_per_100k_steps": today, "wall_s_per_100k_steps_fast": quick,
-                          "wall_speedup_fast": today / quick, "wall_bench_steps": epochs * steps_per_epoch}
+                          "wall_speedup_fast": today / quick, "cpu_s_per_100k_steps": today_cpu,
+                          "cpu_s_per_100k_steps_fast": quick_cpu, "cpu_speedup_fast": today_cpu / quick_cpu,
+                          "wall_bench_steps": epochs * steps_per_epoch}
     return results
