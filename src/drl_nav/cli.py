@@ -158,12 +158,10 @@ def shipped_models() -> List[str]:
     """The trained policies shipped in ``models/<agent>/`` (those present), in the paper's order."""
     import os
 
-    from .package_files import shipped_dir
+    from .checkpoint_paths import checkpoint_in, shipped_model_dir
 
-    root = shipped_dir("models")
     names = ("td3", "gru_td3", "gru_attention_td3")
-    return [os.path.normpath(os.path.join(root, n)) for n in names
-            if os.path.isfile(os.path.join(root, n, "checkpoints", "best.pt"))]
+    return [os.path.normpath(shipped_model_dir(n)) for n in names if checkpoint_in(shipped_model_dir(n))]
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
@@ -297,7 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     ev = sub.add_parser("evaluate", help="the paper's test protocol, metrics, figures and rosbags")
     ev.add_argument("--model", action="append", required=True,
-                    help="a model directory (models/td3, a train --out DIR), a checkpoint .pt, or 'dwa'; repeatable")
+                    help="a model directory (models/td3, a train --out DIR), a checkpoint .pt, a shipped model's name "
+                         "(td3, gru_td3, gru_attention_td3), or 'dwa'; repeatable")
     ev.add_argument("--world", default="test1,test2,test3", help="comma-separated worlds or world YAML paths")
     ev.add_argument("--episodes", type=positive_int, default=None, help="episodes per world (default: the protocol's)")
     ev.add_argument("--seed", type=non_negative_int, default=20000, help="reset seed of episode 0 (default 20000)")

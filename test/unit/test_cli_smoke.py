@@ -113,7 +113,7 @@ def test_in_process_errors_map_to_one_line(tmp_path, capsys, monkeypatch):
                   "--no-baseline", "--no-progress"])
     assert exited.value.code == 1
     assert capsys.readouterr().err.strip() == (
-        "python -m drl_nav: error: model %s: no checkpoints/best.pt or checkpoints/last.pt" % (tmp_path / "nothing"))
+        "python -m drl_nav: error: model %s: no such checkpoint or model directory" % (tmp_path / "nothing"))
     # A bug is not a user error: its traceback is kept.
     monkeypatch.setattr(cli, "cmd_worlds_list", lambda args: 1 / 0)
     with pytest.raises(ZeroDivisionError):

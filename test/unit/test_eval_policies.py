@@ -2,9 +2,8 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-from drl_nav.eval.policies import LearnedPolicy, find_checkpoint, load_agents, training_log_path
+from drl_nav.eval.policies import LearnedPolicy, load_agents, training_log_path
 
 
 def save_untrained(folder, agent, name="best.pt", seed=0):
@@ -15,16 +14,6 @@ def save_untrained(folder, agent, name="best.pt", seed=0):
     (folder / "checkpoints").mkdir(parents=True, exist_ok=True)
     learner.save(str(folder / "checkpoints" / name))
     return learner
-
-
-def test_find_checkpoint_prefers_best_then_last(tmp_path):
-    (tmp_path / "checkpoints").mkdir()
-    with pytest.raises(FileNotFoundError):
-        find_checkpoint(str(tmp_path))
-    (tmp_path / "checkpoints" / "last.pt").write_bytes(b"x")
-    assert find_checkpoint(str(tmp_path)).endswith("last.pt")
-    (tmp_path / "checkpoints" / "best.pt").write_bytes(b"x")
-    assert find_checkpoint(str(tmp_path)).endswith("best.pt")
 
 
 def test_learned_policy_acts_on_its_window_like_the_learner(tmp_path):

@@ -14,14 +14,10 @@ import numpy as np
 import torch
 
 from drl_nav.agents.runlog import umask_file_mode
-from drl_nav.config import UserError
+from drl_nav.checkpoint_paths import CheckpointError
 
 FORMAT = "drl_nav.agents/1"
 """Value of the ``format`` key written into every checkpoint."""
-
-
-class CheckpointError(UserError, RuntimeError):
-    """A checkpoint is missing, unreadable, or does not match what was asked for; the message names the file."""
 
 
 def arrays_to_tensors(value: Any) -> Any:

@@ -12,6 +12,7 @@ from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence
 
 import numpy as np
 
+from ..checkpoint_paths import resolve_checkpoint
 from ..env.config import EnvConfig
 from .colours import FALLBACK_COLOURS, agent_colour
 from .dwa import DWAConfig, DWAPolicy
@@ -23,9 +24,6 @@ AGENT_LABELS = {
     "dwa": "DWA",
 }
 """Display names, as the paper writes them (DWA is our classical baseline)."""
-
-CHECKPOINT_NAMES = ("best.pt", "last.pt")
-"""Checkpoints looked for in ``MODEL_DIR/checkpoints/``, in this order."""
 
 DWA_SPEC = "dwa"
 """The model argument that selects the DWA baseline instead of a model directory."""
@@ -63,10 +61,11 @@ class LearnedPolicy:
 
     @classmethod
     def from_model_dir(cls, path: str, name: Optional[str] = None) -> LearnedPolicy:
-        """Load ``path/checkpoints/best.pt`` (else ``last.pt``) of a model directory, or a ``.pt`` file itself."""
+        """Load the checkpoint that ``path`` names (:func:`drl_nav.checkpoint_paths.resolve_checkpoint`: a model
+        directory's ``checkpoints/best.pt``, else ``last.pt``, a ``.pt`` file, or a shipped model's name)."""
         from ..agents.policy import HistoryPolicy  # torch is imported only when a learned policy is used
 
-        checkpoint = find_checkpoint(path)
+        checkpoint = resolve_checkpoint(path)
         return cls(HistoryPolicy.from_checkpoint(checkpoint), name=name, source=checkpoint)
 
     @property
@@ -79,17 +78,6 @@ class LearnedPolicy:
 
     def act(self, obs: np.ndarray, info: Mapping[str, Any]) -> np.ndarray:
         return np.asarray(self.history_policy.act(np.asarray(obs, dtype=np.float32)), dtype=np.float64)
-
-
-def find_checkpoint(path: str) -> str:
-    """The checkpoint file of a model directory (``checkpoints/best.pt``, else ``last.pt``) or ``path`` itself."""
-    if os.path.isfile(path):
-        return path
-    for name in CHECKPOINT_NAMES:
-        candidate = os.path.join(path, "checkpoints", name)
-        if os.path.isfile(candidate):
-            return candidate
-    raise FileNotFoundError("model %s: no checkpoints/%s" % (path, " or checkpoints/".join(CHECKPOINT_NAMES)))
 
 
 def load_policy(spec: str, env_config: EnvConfig = None, dwa_config: DWAConfig = None) -> Any:
@@ -176,7 +164,7 @@ class EvaluatedAgent:
 
 
 def training_log_path(model: str) -> Optional[str]:
-    """``MODEL_DIR/log.csv`` (also for ``MODEL_DIR/checkpoints/x.pt``), or None."""
+    """``MODEL_DIR/log.csv`` of a model directory or of its checkpoint ``MODEL_DIR/checkpoints/x.pt``, or None."""
     folder = model
     if os.path.isfile(model):
         folder = os.path.dirname(os.path.dirname(os.path.abspath(model)))
@@ -203,5 +191,5 @@ def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config:
             name=name, kind=kind, label=label, colour=agent_colour(kind, index) if not count else
             FALLBACK_COLOURS[index % len(FALLBACK_COLOURS)], policy=policy, model=model,
             checkpoint=getattr(policy, "source", ""), training_log=None if model == DWA_SPEC else
-            training_log_path(model)))
+            training_log_path(policy.source)))
     return agents

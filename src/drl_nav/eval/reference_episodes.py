@@ -8,10 +8,9 @@ that the README's results table may no longer be what ``make demo`` prints.
 """
 from __future__ import annotations
 
-import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from ..package_files import shipped_dir
+from ..checkpoint_paths import shipped_model_dir
 from ..sim.world import World
 from .parallel import EpisodePlayer, play_plans
 from .policies import load_agents, pin_eval_numerics
@@ -24,11 +23,6 @@ REFERENCE_EPISODES: Tuple[Tuple[str, str, int], ...] = (
 )
 """(shipped model, world, reset seed) of each recorded episode: short ones (30 to 80 steps), a collision among
 them, and the recurrent agent with attention; seeds of the test protocol (episode i of test1 is 20000 + i)."""
-
-
-def shipped_model_dir(name: str) -> str:
-    """``models/<name>`` of the checkout or of the installed package."""
-    return os.path.join(shipped_dir("models"), name)
 
 
 def play_reference_episodes(episodes: Sequence[Tuple[str, str, int]] = REFERENCE_EPISODES, jobs: int = 1,

@@ -1,7 +1,6 @@
 """The agent node: a trained (or training) TD3 / GRU-TD3 / GRU-Attention TD3 policy behind ROS topics."""
 from __future__ import annotations
 
-import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -14,6 +13,7 @@ from std_msgs.msg import Float32MultiArray
 
 from ..agents.checkpoint import CheckpointError
 from ..agents.policy import HistoryPolicy
+from ..checkpoint_paths import resolve_checkpoint
 from ..config import ConfigError, build_config
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
@@ -76,21 +76,6 @@ def wait_for_subscriber(publisher: rospy.Publisher) -> None:
     while publisher.get_num_connections() == 0 and not rospy.is_shutdown():
         rospy.loginfo_throttle(5.0, "agent_node: waiting for a subscriber of %s" % publisher.resolved_name)
         time.sleep(0.05)
-
-
-def resolve_checkpoint(model: str) -> str:
-    """A checkpoint path from a ``.pt`` file or a model directory (best.pt, else last.pt)."""
-    model = os.path.expanduser(model)
-    if not os.path.exists(model):
-        where = "" if os.path.isabs(model) else " (relative to this node's working directory %s)" % os.getcwd()
-        raise CheckpointError("~model %s: no such checkpoint or model directory%s" % (model, where))
-    if os.path.isdir(model):
-        for name in ("best.pt", "last.pt"):
-            path = os.path.join(model, "checkpoints", name)
-            if os.path.isfile(path):
-                return path
-        raise CheckpointError("model directory %s has no checkpoints/best.pt or checkpoints/last.pt" % model)
-    return model
 
 
 def warm_up(policy: HistoryPolicy) -> None:
@@ -178,7 +163,7 @@ def main() -> None:
             return
         if not config.model:
             raise ConfigError("~model is required in test mode (a checkpoint .pt or a model directory)")
-        checkpoint = resolve_checkpoint(config.model)
+        checkpoint = resolve_checkpoint(config.model, "~model")
         policy = HistoryPolicy.from_checkpoint(checkpoint, config.agent)
     except (CheckpointError, ConfigError, ValueError) as exc:
         rospy.logfatal("agent_node: %s" % exc)

@@ -17,9 +17,9 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
+from ..checkpoint_paths import resolve_checkpoint
 from ..config import UserError
 from ..eval.clearance import min_footprint_clearance
-from ..eval.policies import find_checkpoint
 from ..eval.protocol import EpisodeSpec
 from ..eval.records import EpisodeRecord
 from ..eval.runner import WorldEnvs
@@ -101,7 +101,7 @@ class RosEvaluation:
             # The nodes run in ROS_HOME, not here: every path they get is absolute.
             launch = self.master.launch("test.launch", {
                 "world": os.path.abspath(envs.world.path), "agent": agent.kind, "robot": ROBOT,
-                "model": os.path.abspath(find_checkpoint(agent.model)),
+                "model": os.path.abspath(resolve_checkpoint(agent.model)),
                 "episodes": len(specs), "mode": "lockstep", "noise_std": noise_std, "dropout": dropout,
                 "episode_seeds": "[%s]" % ",".join(str(s.seed) for s in specs),
                 "max_steps": envs.max_steps or 0,
