@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from typing import List, Optional, Sequence
 
-from ..occupancy import read_yaml
+from ...config import read_yaml_mapping
 from .registry import family_config, generate_world
 
 
@@ -11,7 +11,7 @@ def recipe_family_values(config_path: Optional[str], family: str) -> dict:
     """The ``worlds.families.<family>`` ranges of a recipe YAML (its ``weight`` left out), or ``{}``."""
     if not config_path:
         return {}
-    section = (read_yaml(config_path).get("worlds") or {}).get("families") or {}
+    section = (read_yaml_mapping(config_path, kind="config file").get("worlds") or {}).get("families") or {}
     values = dict(section.get(family) or {})
     values.pop("weight", None)
     return values
