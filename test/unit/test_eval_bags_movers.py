@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from drl_nav.baselines.dwa import DWAPolicy
 from drl_nav.eval.bags import bag_path, read_bag_messages, read_bag_summary
-from drl_nav.eval.dwa import DWAPolicy
 from drl_nav.eval.protocol import episode_plan
 from drl_nav.eval.runner import WorldEnvs, run_episode
 from drl_nav.sim.world import World

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drl_nav.eval.dwa import DWAPolicy
+from drl_nav.baselines.dwa import DWAPolicy
 from drl_nav.eval.protocol import episode_plan
 from drl_nav.eval.runner import WorldEnvs, run_episode
 from drl_nav.eval.trajectories import MapFigure, PathStyle, draw_episode_figure

@@ -2,11 +2,11 @@
 
 * :func:`evaluate`: every agent in every test world; writes metrics, figures, bags and ``report.md``.
 * :func:`noise_sweep`: success rate against laser noise and dropout (beyond the paper).
-* :class:`Policy`, :class:`LearnedPolicy`, :class:`DWAPolicy`: what the episodes are driven by.
+* :class:`Policy`, :class:`LearnedPolicy`: what the episodes are driven by (the DWA baseline,
+  :class:`drl_nav.baselines.DWAPolicy`, is one too).
 
 Never imports rospy; torch is imported only to load a learned policy, rosbags only to write bags.
 """
-from .dwa import DWAConfig, DWAPolicy
 from .evaluate import evaluate
 from .metrics import collect_metrics, spl, summarise
 from .noise import noise_sweep
@@ -15,7 +15,7 @@ from .protocol import DEFAULT_EVAL_SEED, EpisodeSpec, ProtocolConfig, episode_pl
 from .report import format_main_table, write_report
 
 __all__ = [
-    "DEFAULT_EVAL_SEED", "DWAConfig", "DWAPolicy", "EpisodeSpec", "LearnedPolicy", "Policy",
+    "DEFAULT_EVAL_SEED", "EpisodeSpec", "LearnedPolicy", "Policy",
     "ProtocolConfig", "collect_metrics", "episode_plan", "evaluate", "format_main_table",
     "load_policy", "noise_sweep", "spl", "summarise", "write_report",
 ]

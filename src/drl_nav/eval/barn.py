@@ -27,6 +27,7 @@ from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
+from ..baselines.dwa import DWAConfig
 from ..env.config import EnvConfig
 from ..sim.config import SimConfig
 from ..sim.importers.sdf import WorldImportError
@@ -34,7 +35,6 @@ from ..sim.importers.world_writer import check_scenario
 from ..sim.world import World
 from .barn_protocol import BarnProtocol, barn_score, barn_split, first_arrival_step
 from .barn_worlds import BarnWorld, load_barn_worlds
-from .dwa import DWAConfig
 from .parallel import EpisodePlayer, play_plans, resolve_jobs
 from .policies import DWA_SPEC, load_agents
 from .protocol import DEFAULT_EVAL_SEED, episode_plan

@@ -13,9 +13,9 @@ import os
 import sys
 from typing import Any, Dict, List, Optional, Sequence, Union
 
+from ..baselines.dwa import DWAConfig
 from ..config import ConfigError, config_to_dict
 from ..sim.world import World
-from .dwa import DWAConfig
 from .figures import make_figures
 from .metrics import Metrics, collect_metrics
 from .noise import sweep_agents, write_noise_outputs

@@ -5,9 +5,9 @@ import os
 import sys
 from typing import Any, Dict, List, Optional, Sequence
 
+from ..baselines.dwa import DWAConfig
 from ..sim.world import World
 from .charts import plot_noise_robustness
-from .dwa import DWAConfig
 from .metrics import summarise
 from .parallel import EpisodePlayer, play_plans, resolve_jobs
 from .policies import EvaluatedAgent, load_agents

@@ -16,9 +16,9 @@ import os
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from ..baselines.dwa import DWAConfig
 from ..sim.world import World
 from .bags import bag_path, remove_active_bags
-from .dwa import DWAConfig
 from .policies import DWA_SPEC, EvaluatedAgent, load_agents, pin_eval_numerics
 from .protocol import EpisodeSpec
 from .records import EpisodeRecord

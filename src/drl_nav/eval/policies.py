@@ -12,10 +12,10 @@ from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence
 
 import numpy as np
 
+from ..baselines.dwa import DWAConfig, DWAPolicy
 from ..checkpoint_paths import resolve_checkpoint
 from ..env.config import EnvConfig
 from .colours import FALLBACK_COLOURS, agent_colour
-from .dwa import DWAConfig, DWAPolicy
 
 AGENT_LABELS = {
     "td3": "TD3",

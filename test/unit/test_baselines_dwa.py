@@ -7,9 +7,9 @@ import cv2
 import numpy as np
 import pytest
 
+from drl_nav.baselines.dwa import DWAConfig, DWAPolicy, free_corridors, rollout_arcs, scan_points
 from drl_nav.env.action import action_to_velocity
 from drl_nav.env.config import EnvConfig
-from drl_nav.eval.dwa import DWAConfig, DWAPolicy, free_corridors, rollout_arcs, scan_points
 from drl_nav.eval.protocol import episode_plan
 from drl_nav.eval.runner import WorldEnvs, run_episode
 from drl_nav.sim.types import Scan
@@ -96,3 +96,13 @@ def test_boxed_in_dwa_turns_on_the_spot():
     wall = np.stack([0.3 * np.cos(angles), 0.3 * np.sin(angles)], axis=1)  # a ring of points 0.3 m away
     v, omega = policy.plan(obs, wall)
     assert v == 0.0 and abs(omega) == pytest.approx(1.0)
+
+
+def test_the_baselines_import_neither_rospy_nor_torch():
+    import subprocess
+    import sys
+
+    code = ("import sys, drl_nav.baselines; "
+            "print([m for m in ('rospy', 'torch') if m in sys.modules], drl_nav.baselines.DWAPolicy.__module__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["[]", "drl_nav.baselines.dwa"]
