@@ -10,7 +10,7 @@
 <launch>
   <arg name="world" default="test1" doc="test1, test2, test3 (or train), or a path to a world YAML."/>
   <arg name="robot" default="r1" doc="Namespace of the robot's topics (cmd_vel, nav_state, episode_result...): r1 gives /r1/cmd_vel."/>
-  <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused)."/>
+  <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused), or dwa: the DWA baseline (no model)."/>
   <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
   <arg name="episodes" default="10" doc="Episodes to run, then the launch ends; 0 = run until Ctrl-C."/>
   <arg name="mode" default="realtime" doc="realtime: the world ticks on a timer (watchable); lockstep: each command advances one control period (fast)."/>

@@ -13,6 +13,7 @@ from std_msgs.msg import Float32MultiArray
 
 from ..agents.checkpoint import CheckpointError
 from ..agents.policy import HistoryPolicy
+from ..baselines.dwa import DWAConfig, DWAPolicy
 from ..checkpoint_paths import resolve_checkpoint
 from ..config import ConfigError, build_config
 from ..env.action import action_to_velocity
@@ -20,9 +21,12 @@ from ..env.config import EnvConfig
 from .launch_end import end_launch
 from .params import read_config
 from .readiness import announce_ready
+from .scan_fed_policy import ScanFedPolicy
 from .shared_limits import apply_limits, read_robot_limits
 
 MODES = ("test", "train")
+BASELINE = "dwa"
+"""The ``~agent`` that runs the DWA baseline (test mode, no ``~model``)."""
 
 
 @dataclass
@@ -32,7 +36,8 @@ class AgentNodeConfig:
     mode: str = "test"
     """``test``: run a checkpoint without noise; ``train``: learn online (exploration, replay, updates)."""
     agent: str = "gru_attention_td3"
-    """Expected agent: td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused)."""
+    """Expected agent: td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused), or dwa (the
+    DWA baseline on the scan and state, test mode, no ``~model``)."""
     model: str = ""
     """Checkpoint file (``.pt``) or model directory (its ``checkpoints/best.pt`` is used), test mode."""
     episodes: int = 0
@@ -106,7 +111,8 @@ class AgentNode:
 
     def announce_ready(self, description: str) -> None:
         """Tell gazebo_env (``~wait_for_agent``) that episodes may start: every topic is connected."""
-        announce_ready([self.cmd_pub, self.result_sub, self.state_sub], "agent_node", description)
+        announce_ready([self.cmd_pub, self.result_sub, self.state_sub] + list(getattr(self.policy, "subscribers", [])),
+                       "agent_node", description)
 
     def _on_result(self, msg) -> None:
         self._episodes_done += 1
@@ -123,7 +129,11 @@ class AgentNode:
             if self.config.stop_at_episode_end:
                 self.cmd_pub.publish(Twist())
             return
-        action = self.policy.act(np.asarray(msg.state, dtype=np.float32))
+        state = np.asarray(msg.state, dtype=np.float32)
+        if isinstance(self.policy, ScanFedPolicy):  # DWA: the state and the scan of its stamp
+            action = self.policy.act(state, msg.header.stamp.to_nsec())
+        else:
+            action = self.policy.act(state)
         command = action_to_velocity(action, self.env_config)
         if not command.valid:
             rospy.logwarn_throttle(5.0, "agent_node: the policy returned a non-finite action; stopping")
@@ -141,7 +151,8 @@ def main() -> None:
 
     Names are relative; the launch files remap them into the robot's namespace (robot:=r1: /r1/cmd_vel...).
     Subscribes: nav_state (drl_nav/NavState): the 24-value state; a new episode number (or step 0)
-      clears the history; a terminated or truncated state gets no command.
+      clears the history; a terminated or truncated state gets no command. ~agent dwa also: scan
+      (sensor_msgs/LaserScan), paired with each state by stamp.
     Publishes: cmd_vel (geometry_msgs/Twist): linear.x = (a0 + 1) / 2 m/s (capped at ~max_speed),
       angular.z = a1 rad/s; attention (std_msgs/Float32MultiArray): GRU-Att's weights over the history;
       agent_ready (std_msgs/String, latched): the policy is loaded and every topic connected.
@@ -156,19 +167,25 @@ def main() -> None:
         env = apply_limits(read_robot_limits(), config.env, {"v_max": "v_max", "omega_max": "omega_max"},
                            rospy.get_name(), prefix="env/")
         env_config = build_config(EnvConfig, env, source="%s ~env" % rospy.get_name())
+        if config.mode == "train" and config.agent == BASELINE:
+            raise ConfigError("~agent dwa runs in test mode only (it does not learn)")
         if config.mode == "train":
             from .agent_training import run_training_node
 
             run_training_node(config, env_config)
             return
-        if not config.model:
-            raise ConfigError("~model is required in test mode (a checkpoint .pt or a model directory)")
-        checkpoint = resolve_checkpoint(config.model, "~model")
-        policy = HistoryPolicy.from_checkpoint(checkpoint, config.agent)
+        if config.agent == BASELINE:
+            policy, checkpoint = ScanFedPolicy(DWAPolicy(DWAConfig(), env_config)), "the DWA baseline"
+        else:
+            if not config.model:
+                raise ConfigError("~model is required in test mode (a checkpoint .pt or a model directory)")
+            checkpoint = resolve_checkpoint(config.model, "~model")
+            policy = HistoryPolicy.from_checkpoint(checkpoint, config.agent)
     except (CheckpointError, ConfigError, ValueError) as exc:
         rospy.logfatal("agent_node: %s" % exc)
         sys.exit(1)
-    warm_up(policy)
+    if isinstance(policy, HistoryPolicy):
+        warm_up(policy)
     node = AgentNode(config, policy, env_config)
     rospy.loginfo("agent_node: %s policy from %s" % (config.agent, checkpoint))
     node.announce_ready("%s from %s" % (config.agent, checkpoint))
