@@ -50,3 +50,29 @@ def test_shaping_measures_progress_along_the_path_in_navenv():
     before = env._distance
     _, shaped, _, _, info = env.step(np.array([1.0, 0.0]))
     assert shaped == pytest.approx(info["paper_reward"] + 10.0 * (before - env._distance))
+
+
+# Path distances (m) that the training reward's previous implementation (before SPL and the reward shared one
+# routine) gave in the train world: the reward must not change.  (reset seed, point) -> value.
+_RECORDED = {
+    (1000000, "start"): 5.648236278883706, (1000000, (2.0, 3.0)): 6.901219330881968,
+    (1000000, (8.5, 1.5)): 6.216295090390219, (1000001, "start"): 4.760803143952174,
+    (1000001, (2.0, 3.0)): 7.715432893255064, (1000001, (8.5, 1.5)): 11.776093065034873,
+    (1000002, "start"): 4.283176793029229, (1000002, (8.5, 1.5)): 3.081407912356704,
+}
+
+
+def test_path_distances_in_the_train_world_are_the_recorded_ones():
+    from drl_nav.env import NavEnv
+
+    env = NavEnv.from_world("train", seed=0)
+    for seed in sorted({s for s, _ in _RECORDED}):
+        env.reset(seed=seed)
+        sim = env.simulator
+        grid = sim.world.grid
+        path = PathDistance(sim.blocked, grid.resolution, grid.origin[:2], sim.episode.goal[:2],
+                            sim.config.robot.radius)
+        for (key_seed, point), value in _RECORDED.items():
+            if key_seed == seed:
+                xy = (sim.episode.start.x, sim.episode.start.y) if point == "start" else point
+                assert path(*xy) == value, (seed, point)  # bit for bit

@@ -10,7 +10,7 @@ import pytest
 from drl_nav.eval.clearance import min_footprint_clearance
 from drl_nav.sim.geometry import disc_clearance
 from drl_nav.sim.occupancy import OccupancyGrid
-from drl_nav.sim.shortest_path import grid_path_length, shortest_path_length
+from drl_nav.sim.shortest_path import distance_field, grid_path_length, shortest_path_length
 from drl_nav.sim.simulator import Simulator
 from drl_nav.sim.world import World
 
@@ -53,6 +53,18 @@ def _dijkstra_cells(free, start, goal):
                         best[(nr, nc)] = ng
                         heapq.heappush(frontier, (ng, (nr, nc)))
     return math.inf
+
+
+def test_the_distance_field_is_every_cells_shortest_path_on_random_grids():
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        free = rng.random((18, 23)) > 0.3
+        goal = (int(rng.integers(18)), int(rng.integers(23)))
+        free[goal] = True
+        field = distance_field(free, goal)
+        for start in zip(*np.nonzero(free)):
+            assert field[start] == pytest.approx(_dijkstra_cells(free, tuple(start), goal), rel=1e-12)
+        assert np.all(np.isinf(field[~free]))
 
 
 def test_a_serpentine_longer_than_four_grid_perimeters_is_still_exact():
