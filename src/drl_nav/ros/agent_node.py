@@ -1,4 +1,5 @@
-"""The agent node: a trained (or training) TD3 / GRU-TD3 / GRU-Attention TD3 policy behind ROS topics."""
+"""The agent node: a trained (or training) TD3 / GRU-TD3 / GRU-Attention TD3 policy, or the DWA baseline,
+behind ROS topics."""
 from __future__ import annotations
 
 import sys
