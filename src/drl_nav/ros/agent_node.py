@@ -40,7 +40,8 @@ class AgentNodeConfig:
     """Expected agent: td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused), or dwa (the
     DWA baseline on the scan and state, test mode, no ``~model``)."""
     model: str = ""
-    """Checkpoint file (``.pt``) or model directory (its ``checkpoints/best.pt`` is used), test mode."""
+    """Checkpoint file (``.pt``), model directory (its ``checkpoints/best.pt``, else ``last.pt``) or a shipped
+    model's name (see :mod:`drl_nav.checkpoint_paths`), test mode; unused by ``~agent dwa``."""
     episodes: int = 0
     """End the launch (as Ctrl-C would; only this node under rosrun) after this many episodes; 0 = never."""
     max_speed: float = 1.0
