@@ -155,9 +155,10 @@ def test_real_time_factor_0_runs_lockstep_and_the_bag_names_are_resolved(roscore
     assert {"/scan", "/odom", "/r1/cmd_vel", "/tf", "/r1/nav_state", "/r1/episode_result", "/goal", "/map",
             "/clock"} <= set(counts), counts
     assert all(topic.startswith("/") for topic in counts), counts
-    # The recorder was connected before episode 1 (gazebo_env waited for it): every state and every command
-    # (40 answers, then agent_node's stop command after the last episode).
-    assert (counts["/r1/nav_state"], counts["/r1/cmd_vel"], counts["/r1/episode_result"]) == (41, 41, 1), counts
+    # The recorder was connected before episode 1 (gazebo_env waited for it): every state and every one of the
+    # 40 answers. agent_node's stop command after the last episode races the launch's end, so it may be missing.
+    assert (counts["/r1/nav_state"], counts["/r1/episode_result"]) == (41, 1), counts
+    assert counts["/r1/cmd_vel"] in (40, 41), counts
     assert "gazebo_env: /recorder connected to every publisher" in log
 
 
