@@ -96,7 +96,7 @@ lint: venv
 
 # DRL_NAV_REQUIRE_ROS=1: tests marked `ros` fail, rather than skip, when the devel space is unusable.
 test: setup lint
-	$(ROS_ENV) && DRL_NAV_REQUIRE_ROS=1 python -m pytest test -q
+	$(ROS_ENV) && DRL_NAV_REQUIRE_ROS=1 python -m pytest test -q $(PYTEST_ARGS)
 
 # The tier to run while editing: under 90 s on two cores. No devel space: drl_nav comes from src/, also for
 # the CLI runs the tests start. PYTEST_ARGS: e.g. --durations=20, -x, -k NAME.
