@@ -163,14 +163,20 @@ def complete_episode_problem(path):
     return None
 
 
+def _default_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("jobs, delay", [(1, 0.0), (2, 0.15)])
 def test_sigint_to_evaluate_record_bags_leaves_only_whole_episodes(tmp_path, jobs, delay):
     """Ctrl-C to the process group of ``evaluate --record-bags`` while it writes bags (in-process, 2 workers)."""
     out = tmp_path / "eval"
     cmd = [sys.executable, "-m", "drl_nav", "evaluate", "--model", "dwa", "--world", "test1", "--episodes", "50",
            "--no-baseline", "--no-progress", "--record-bags", "--jobs", str(jobs), "--out", str(out)]
+    # A shell's background job (`make test &`, nohup) starts with SIGINT ignored, and Python then installs no
+    # KeyboardInterrupt handler: give the command the default disposition, as an interactive terminal does.
     process = subprocess.Popen(cmd, cwd=str(REPO_ROOT), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                               start_new_session=True)
+                               start_new_session=True, preexec_fn=_default_sigint)
     try:
         deadline = time.monotonic() + 60
         while not list(out.glob("bags/*/*/episode_*.bag")):
