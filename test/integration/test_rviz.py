@@ -71,9 +71,17 @@ def test_rviz_shows_map_scan_robot_path_and_goal(roscore, xvfb, tmp_path):
     roscore.wait_for_node("/rviz", timeout=60)
     moved = roscore.run([sys.executable, PROBE, "moved", "1.0", "15", "--timeout", "90"], timeout=120, check=False)
     assert moved.returncode == 0, moved.stderr[-2000:] + roscore.logs()
-    time.sleep(1.0)  # a few rviz frames (10 fps in the config)
+    import cv2
+
+    # A few rviz frames (10 fps in the config); on a loaded CPU software GL can take longer to draw the first.
     shot = tmp_path / "rviz.png"
-    subprocess.run(["import", "-display", xvfb, "-window", "root", str(shot)], check=True, timeout=30)
+    deadline = time.monotonic() + 30
+    while True:
+        time.sleep(1.0)
+        subprocess.run(["import", "-display", xvfb, "-window", "root", str(shot)], check=True, timeout=30)
+        drawn = colour_mask(cv2.imread(str(shot))[:, :, ::-1], BACKGROUND, 3).sum() > 1000  # as view_region
+        if drawn or time.monotonic() > deadline:
+            break
     ARTIFACT.parent.mkdir(exist_ok=True)
     shutil.copyfile(str(shot), str(ARTIFACT))
     assert launch.is_running(), launch.output()[-3000:]
@@ -82,8 +90,6 @@ def test_rviz_shows_map_scan_robot_path_and_goal(roscore, xvfb, tmp_path):
     for topic in ("/map", "/scan", "/odom", "/goal", "/r1/path", "/r1/goal_marker", "/r1/status_marker", "/tf"):
         assert topic in subscribed, (topic, sorted(subscribed))
     assert "/rviz" in dict(publishers).get("/move_base_simple/goal", []), "no 2D Nav Goal tool on the goal topic"
-
-    import cv2
 
     image = cv2.imread(str(shot))[:, :, ::-1]  # RGB
     view = view_region(image)
