@@ -36,8 +36,8 @@ def nearest_mover_gap(movers, x: float, y: float, radius: float) -> float:
 def record_episodes(model: str, world_name: str, episodes: int, seed: int) -> List[Dict[str, object]]:
     """Per episode: attention (steps, L), nearest-mover gap (steps,), v (steps,) and the outcome."""
     from drl_nav.env.nav_env import NavEnv
-    from drl_nav.eval.policies import LearnedPolicy, pin_eval_numerics
-    from drl_nav.eval.protocol import episode_plan
+    from drl_nav.eval.episodes.policies import LearnedPolicy, pin_eval_numerics
+    from drl_nav.eval.episodes.protocol import episode_plan
     from drl_nav.sim import World
 
     pin_eval_numerics()

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write test/data/reference_episodes.json: the recorded episodes of drl_nav.eval.reference_episodes.
+"""Write test/data/reference_episodes.json: the recorded episodes of drl_nav.eval.episodes.reference_episodes.
 
     tools/record_reference_episodes.py [--out test/data/reference_episodes.json]
 
@@ -15,8 +15,8 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
 
-from drl_nav.eval.policies import numerics_description  # noqa: E402
-from drl_nav.eval.reference_episodes import play_reference_episodes  # noqa: E402
+from drl_nav.eval.episodes.policies import numerics_description  # noqa: E402
+from drl_nav.eval.episodes.reference_episodes import play_reference_episodes  # noqa: E402
 
 DEFAULT_OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "test", "data", "reference_episodes.json")
 

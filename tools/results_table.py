@@ -4,7 +4,7 @@
     tools/results_table.py demo_output/eval/metrics.json          # the main table
     tools/results_table.py --noise demo_output/eval/noise.json    # success vs laser noise (evaluate --noise-sweep)
 
-The columns are the main table's (``drl_nav.eval.report``), fewer of them: what fits a README.
+The columns are the main table's (``drl_nav.eval.outputs.report``), fewer of them: what fits a README.
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
 
-from drl_nav.eval.report import MAIN_HEADER, main_table_rows, markdown_table, noise_section, read_json  # noqa: E402
+from drl_nav.eval.outputs.report import MAIN_HEADER, main_table_rows, markdown_table, noise_section, read_json  # noqa: E402
 
 COLUMNS = ("agent", "world", "episodes", "success", "collision", "timeout", "R_ep", "N_step", "N_coll", "SPL")
 

@@ -125,7 +125,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     if args.suite:
-        from .eval.suites import suite_from_cli
+        from .eval.suites.registry import suite_from_cli
 
         return suite_from_cli(args)
     from .eval.evaluate import evaluate

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from drl_nav.eval import evaluate
-from drl_nav.eval.bags import read_bag_summary
+from drl_nav.eval.outputs.bags import read_bag_summary
 from ros_fixtures import REPO_ROOT
 
 pytestmark = pytest.mark.ros

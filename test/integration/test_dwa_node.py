@@ -11,8 +11,8 @@ pytestmark = pytest.mark.ros
 
 def in_process_dwa_episode(world_name: str, seed: int):
     from drl_nav.baselines import DWAPolicy
-    from drl_nav.eval.protocol import EpisodeSpec
-    from drl_nav.eval.runner import WorldEnvs, run_episode
+    from drl_nav.eval.episodes.protocol import EpisodeSpec
+    from drl_nav.eval.episodes.runner import WorldEnvs, run_episode
     from drl_nav.sim.world import World
 
     spec = EpisodeSpec(index=0, seed=seed, noise_std=0.0, dropout=0.0, nominal=True)

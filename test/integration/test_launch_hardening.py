@@ -60,9 +60,9 @@ def results(log):
 
 def in_process_steps(world_name, model, seed=0):
     """Outcome and steps of the episode of ``seed`` played in-process (the reference of a lockstep run)."""
-    from drl_nav.eval.policies import LearnedPolicy
-    from drl_nav.eval.protocol import episode_plan
-    from drl_nav.eval.runner import WorldEnvs, run_episode
+    from drl_nav.eval.episodes.policies import LearnedPolicy
+    from drl_nav.eval.episodes.protocol import episode_plan
+    from drl_nav.eval.episodes.runner import WorldEnvs, run_episode
     from drl_nav.sim.world import World
 
     world = World.load(world_name)

@@ -7,9 +7,10 @@ import os
 import numpy as np
 import pytest
 
-from drl_nav.eval import suites
-from drl_nav.eval.barn import run_barn, score_record, select_worlds
-from drl_nav.eval.barn_protocol import (
+from drl_nav.eval.episodes.records import EpisodeRecord
+from drl_nav.eval.suites import registry
+from drl_nav.eval.suites.barn import run_barn, score_record, select_worlds
+from drl_nav.eval.suites.barn_protocol import (
     BARN_INDICES,
     BarnProtocol,
     barn_score,
@@ -18,9 +19,8 @@ from drl_nav.eval.barn_protocol import (
     lattice_to_world,
     reference_path_length,
 )
-from drl_nav.eval.barn_worlds import BarnWorld, default_barn_source, load_barn_worlds, read_barn_source
-from drl_nav.eval.records import EpisodeRecord
-from drl_nav.eval.suites import SuiteOptions, get_suite, register_suite, run_suite, suite_names
+from drl_nav.eval.suites.barn_worlds import BarnWorld, default_barn_source, load_barn_worlds, read_barn_source
+from drl_nav.eval.suites.registry import SuiteOptions, get_suite, register_suite, run_suite, suite_names
 from drl_nav.sim import World
 
 
@@ -111,7 +111,7 @@ def test_suite_registry():
     try:
         assert run_suite("test_echo", SuiteOptions(models=("a", "b"), out="x")) == {"n": 2} and seen == [("a", "b")]
     finally:
-        suites._SUITES.pop("test_echo", None)
+        registry._SUITES.pop("test_echo", None)
     with pytest.raises(ValueError, match="unknown suite 'bran' \\(did you mean 'barn'\\?\\)"):
         get_suite("bran")
 

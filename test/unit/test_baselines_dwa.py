@@ -10,8 +10,8 @@ import pytest
 from drl_nav.baselines.dwa import DWAConfig, DWAPolicy, free_corridors, rollout_arcs, scan_points
 from drl_nav.env.action import action_to_velocity
 from drl_nav.env.config import EnvConfig
-from drl_nav.eval.protocol import episode_plan
-from drl_nav.eval.runner import WorldEnvs, run_episode
+from drl_nav.eval.episodes.protocol import episode_plan
+from drl_nav.eval.episodes.runner import WorldEnvs, run_episode
 from drl_nav.sim.types import Scan
 from drl_nav.sim.world import World
 

@@ -12,9 +12,9 @@ import pytest
 
 from drl_nav.baselines.dwa import DWAPolicy
 from drl_nav.env.sectors import bin_scan_into_sectors
-from drl_nav.eval.bags import EpisodeBagWriter, bag_path, read_bag_messages, read_bag_summary, ros1_typestore
-from drl_nav.eval.protocol import episode_plan
-from drl_nav.eval.runner import WorldEnvs, run_episode
+from drl_nav.eval.episodes.protocol import episode_plan
+from drl_nav.eval.episodes.runner import WorldEnvs, run_episode
+from drl_nav.eval.outputs.bags import EpisodeBagWriter, bag_path, read_bag_messages, read_bag_summary, ros1_typestore
 from drl_nav.sim.world import World
 from ros_fixtures import REPO_ROOT
 

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from drl_nav.baselines.dwa import DWAPolicy
-from drl_nav.eval.bags import bag_path, read_bag_messages, read_bag_summary
-from drl_nav.eval.protocol import episode_plan
-from drl_nav.eval.runner import WorldEnvs, run_episode
+from drl_nav.eval.episodes.protocol import episode_plan
+from drl_nav.eval.episodes.runner import WorldEnvs, run_episode
+from drl_nav.eval.outputs.bags import bag_path, read_bag_messages, read_bag_summary
 from drl_nav.sim.world import World
 
 pytest.importorskip("rosbags")

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from drl_nav.eval.metrics import block_means, collect_metrics, spl, summarise, world_metrics
-from drl_nav.eval.records import EpisodeRecord, spl_term
+from drl_nav.eval.episodes.records import EpisodeRecord, spl_term
+from drl_nav.eval.metrics.aggregate import block_means, collect_metrics, spl, summarise, world_metrics
 
 
 def record(outcome="goal", steps=100, ret=50.0, path=10.0, shortest=10.0, index=0, nominal=True, agent="td3",

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 
 from drl_nav.baselines.dwa import DWAPolicy
-from drl_nav.eval.protocol import episode_plan
-from drl_nav.eval.runner import WorldEnvs, run_episode
-from drl_nav.eval.trajectories import MapFigure, PathStyle, draw_episode_figure
+from drl_nav.eval.episodes.protocol import episode_plan
+from drl_nav.eval.episodes.runner import WorldEnvs, run_episode
+from drl_nav.eval.outputs.trajectories import MapFigure, PathStyle, draw_episode_figure
 from drl_nav.sim.world import World
 
 

@@ -8,7 +8,7 @@ import math
 import pytest
 
 from drl_nav.eval import evaluate, format_main_table
-from drl_nav.eval.charts import moving_average, read_training_log
+from drl_nav.eval.outputs.charts import moving_average, read_training_log
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 METRIC_KEYS = {"success_rate", "collision_rate", "timeout_rate", "mean_return", "mean_steps", "spl", "n_coll",

@@ -6,10 +6,10 @@ import os
 import pytest
 
 from drl_nav.eval import evaluate
-from drl_nav.eval.noise import sweep_agents
-from drl_nav.eval.parallel import EpisodePlayer, play_tasks, resolve_jobs, split_plan
-from drl_nav.eval.policies import load_agents
-from drl_nav.eval.protocol import episode_plan
+from drl_nav.eval.episodes.parallel import EpisodePlayer, play_tasks, resolve_jobs, split_plan
+from drl_nav.eval.episodes.policies import load_agents
+from drl_nav.eval.episodes.protocol import episode_plan
+from drl_nav.eval.suites.noise_sweep import sweep_agents
 from drl_nav.sim.world import World
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

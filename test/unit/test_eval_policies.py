@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drl_nav.eval.policies import LearnedPolicy, load_agents, training_log_path
+from drl_nav.eval.episodes.policies import LearnedPolicy, load_agents, training_log_path
 
 
 def save_untrained(folder, agent, name="best.pt", seed=0):

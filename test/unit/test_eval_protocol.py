@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from drl_nav.eval.protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
-from drl_nav.eval.runner import WorldEnvs, run_episode
+from drl_nav.eval.episodes.protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
+from drl_nav.eval.episodes.runner import WorldEnvs, run_episode
 from drl_nav.sim.world import World
 
 

@@ -15,13 +15,14 @@ import json
 import pytest
 import torch
 
-from drl_nav.eval.policies import numerics_description
-from drl_nav.eval.reference_episodes import REFERENCE_EPISODES, play_reference_episodes
+from drl_nav.eval.episodes.policies import numerics_description
+from drl_nav.eval.episodes.reference_episodes import REFERENCE_EPISODES, play_reference_episodes
 from ros_fixtures import REPO_ROOT
 
 REFERENCE = json.loads((REPO_ROOT / "test" / "data" / "reference_episodes.json").read_text())
 NUMERICS_KEYS = ("cpu", "cpu_vendor", "torch", "torch_cpu_capability", "numpy", "ray_caster")
-"""What the float results depend on beyond the code (see :func:`drl_nav.eval.policies.numerics_description`)."""
+"""What the float results depend on beyond the code (see
+:func:`drl_nav.eval.episodes.policies.numerics_description`)."""
 SAME_NUMERICS = all(numerics_description().get(k) == REFERENCE["numerics"].get(k) for k in NUMERICS_KEYS)
 TOLERANCE = 1e-6 if SAME_NUMERICS else 1e-3
 

@@ -6,13 +6,13 @@ import os
 
 import pytest
 
-from drl_nav.eval.generalization import (
+from drl_nav.eval.suites.generalization import (
     OVERALL,
     GeneralizationConfig,
     run_generalization,
     validation_world_seeds,
 )
-from drl_nav.eval.suites import SuiteOptions, get_suite
+from drl_nav.eval.suites.registry import SuiteOptions, get_suite
 from drl_nav.sim import World
 from drl_nav.sim.families import TRAINING_SEEDS, VALIDATION_SEEDS, family_names
 from ros_fixtures import REPO_ROOT

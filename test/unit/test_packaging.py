@@ -21,7 +21,8 @@ NODE_FILES = sorted(p for p in (REPO_ROOT / "nodes").glob("*") if p.is_file())
 LAUNCH_FILES = sorted((REPO_ROOT / "launch").glob("*.launch")) + sorted((REPO_ROOT / "launch").glob("*.xml"))
 
 # The core must stay importable without ROS (STYLE.md, "Core without ROS").
-CORE_PACKAGES = ["drl_nav", "drl_nav.config", "drl_nav.sim", "drl_nav.env", "drl_nav.agents", "drl_nav.eval"]
+CORE_PACKAGES = ["drl_nav", "drl_nav.config", "drl_nav.sim", "drl_nav.env", "drl_nav.agents", "drl_nav.eval",
+                 "drl_nav.eval.suites.barn", "drl_nav.eval.suites.generalization"]  # suites load on demand
 ROS_MODULE_PREFIXES = ("rospy", "roslib", "rosgraph", "genpy", "tf2_ros", "drl_nav.ros", "drl_nav.msg",
                        "drl_nav.srv")
 

@@ -80,9 +80,10 @@ def run_installed(site, cwd, *args, timeout=300):
 def test_wheel_holds_the_core_worlds_models_messages_and_ray_caster(wheel):
     names = wheel_names(wheel)
     for path in ("drl_nav/cli.py", "drl_nav/sim/world.py", "drl_nav/env/nav_env.py", "drl_nav/agents/td3.py",
-                 "drl_nav/eval/evaluate.py", "drl_nav/env/gym_env.py", "drl_nav/sim/libdrl_nav_raycast.so",
-                 "drl_nav/share/msg/NavState.msg", "drl_nav/share/config/fast.yaml",
-                 "drl_nav/share/data/barn/barn_static_250.tar.xz"):
+                 "drl_nav/eval/evaluate.py", "drl_nav/eval/episodes/runner.py", "drl_nav/eval/metrics/aggregate.py",
+                 "drl_nav/eval/outputs/report.py", "drl_nav/eval/suites/barn.py", "drl_nav/env/gym_env.py",
+                 "drl_nav/sim/libdrl_nav_raycast.so", "drl_nav/share/msg/NavState.msg",
+                 "drl_nav/share/config/fast.yaml", "drl_nav/share/data/barn/barn_static_250.tar.xz"):
         assert path in names, path
     for world in ("train", "test1", "test2", "test3"):
         assert {"drl_nav/share/worlds/%s.yaml" % world, "drl_nav/share/worlds/%s.pgm" % world} <= names
@@ -126,7 +127,8 @@ def test_installed_package_lists_worlds_trains_and_evaluates(wheel, tmp_path):
     listing = run_installed(site, work, "-m", "drl_nav", "worlds", "list")
     assert "test1" in listing and str(package / "share" / "worlds" / "test1.yaml") in listing
     probe = ("import os; from drl_nav.sim._raycast_c import cast_function; from drl_nav.cli import shipped_models; "
-             "from drl_nav.agents.bench import FAST_RECIPE; from drl_nav.eval.barn_worlds import default_barn_source; "
+             "from drl_nav.agents.bench import FAST_RECIPE; "
+             "from drl_nav.eval.suites.barn_worlds import default_barn_source; "
              "print(cast_function() is not None, os.path.isfile(FAST_RECIPE) and os.path.isfile(default_barn_source()),"
              " ','.join(shipped_models()))")
     compiled, found, models = run_installed(site, work, "-c", probe).split()

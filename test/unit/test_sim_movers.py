@@ -330,7 +330,7 @@ def test_compiled_and_numpy_movers_move_alike_bit_for_bit(world, monkeypatch):
 
 
 def test_a_fixed_start_and_goal_world_with_movers_gets_the_random_world_protocol(tmp_path):
-    from drl_nav.eval.protocol import episode_plan, is_fixed_world
+    from drl_nav.eval.episodes.protocol import episode_plan, is_fixed_world
 
     world = room(tmp_path, "    count: 2")  # fixed start and goal, no boxes, but movers
     assert not is_fixed_world(world)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from drl_nav.eval.clearance import min_footprint_clearance
+from drl_nav.eval.metrics.clearance import min_footprint_clearance
 from drl_nav.sim.geometry import disc_clearance
 from drl_nav.sim.occupancy import OccupancyGrid
 from drl_nav.sim.shortest_path import distance_field, grid_path_length, shortest_path_length

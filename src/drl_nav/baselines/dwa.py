@@ -130,7 +130,7 @@ def free_corridors(points: np.ndarray, directions: np.ndarray, length: float, ha
 
 
 class DWAPolicy:
-    """The dynamic window planner behind the :class:`~drl_nav.eval.policies.Policy` protocol."""
+    """The dynamic window planner behind the :class:`~drl_nav.eval.episodes.policies.Policy` protocol."""
 
     kind = "dwa"
 
@@ -156,7 +156,7 @@ class DWAPolicy:
     def act(self, obs: np.ndarray, info: Mapping[str, Any]) -> np.ndarray:
         scan = info.get("scan")
         if scan is None:
-            raise KeyError("DWAPolicy needs info['scan'] (run it through drl_nav.eval.runner.run_episode)")
+            raise KeyError("DWAPolicy needs info['scan'] (run it through drl_nav.eval.episodes.runner.run_episode)")
         fov = (scan.angle_min, scan.angle_max)
         v, omega = self.plan(obs, scan_points(scan), fov)
         self.last_choice = np.array([v, omega])

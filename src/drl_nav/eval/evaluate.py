@@ -16,14 +16,13 @@ from typing import Any, Dict, List, Optional, Sequence, Union
 from ..baselines.dwa import DWAConfig
 from ..config import ConfigError, config_to_dict
 from ..sim.world import World
-from .figures import make_figures
-from .metrics import Metrics, collect_metrics
-from .noise import sweep_agents, write_noise_outputs
-from .parallel import EpisodePlayer, play_plans, resolve_jobs
-from .policies import DWA_SPEC, EvaluatedAgent, load_agents, numerics_description, pin_eval_numerics
-from .protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
-from .records import EpisodeRecord
-from .report import (
+from .episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
+from .episodes.policies import DWA_SPEC, EvaluatedAgent, load_agents, numerics_description, pin_eval_numerics
+from .episodes.protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
+from .episodes.records import EpisodeRecord
+from .metrics.aggregate import Metrics, collect_metrics
+from .outputs.figures import make_figures
+from .outputs.report import (
     format_main_table,
     write_episodes_csv,
     write_json,
@@ -31,6 +30,7 @@ from .report import (
     write_report,
     write_trajectories,
 )
+from .suites.noise_sweep import sweep_agents, write_noise_outputs
 
 DEFAULT_WORLDS = ("test1", "test2", "test3")
 
@@ -65,7 +65,7 @@ def evaluate(
 ) -> Metrics:
     """Evaluate ``models`` (model directories, checkpoints, or 'dwa') in ``worlds``; return the metrics.
 
-    ``episodes`` per world (None: the protocol's, see :mod:`drl_nav.eval.protocol`); ``seed`` is
+    ``episodes`` per world (None: the protocol's, see :mod:`drl_nav.eval.episodes.protocol`); ``seed`` is
     episode 0's reset seed; ``noise_std`` (m) / ``dropout`` replace the protocol's sensor noise in
     every episode; ``record_bags`` writes ``OUT/bags/<agent>/<world>/episode_XXX.bag``.  Beyond the CLI's
     flags: ``baseline`` adds the DWA planner when it is not among the models; ``noise_sweep_episodes``

@@ -19,10 +19,10 @@ import numpy as np
 
 from ..checkpoint_paths import resolve_checkpoint
 from ..config import UserError
-from ..eval.clearance import min_footprint_clearance
-from ..eval.protocol import EpisodeSpec
-from ..eval.records import EpisodeRecord
-from ..eval.runner import WorldEnvs
+from ..eval.episodes.protocol import EpisodeSpec
+from ..eval.episodes.records import EpisodeRecord
+from ..eval.episodes.runner import WorldEnvs
+from ..eval.metrics.clearance import min_footprint_clearance
 from .launcher import PrivateRosMaster
 
 ROBOT = "r1"

@@ -22,7 +22,7 @@ from .pillars import PillarsConfig, draw_pillars
 TRAINING_SEEDS = range(0, 1_000_000)
 """World seeds training may draw (:mod:`drl_nav.env.world_mix`)."""
 VALIDATION_SEEDS = range(1_000_000_000, 1_001_000_000)
-"""World seeds of the validation suite (:mod:`drl_nav.eval.generalization`); disjoint from TRAINING_SEEDS."""
+"""World seeds of the validation suite (:mod:`drl_nav.eval.suites.generalization`); disjoint from TRAINING_SEEDS."""
 MAX_DRAWS = 20
 """Worlds drawn from one seed's stream before giving up (a draw whose free space is mostly closed pockets is
 drawn again)."""

@@ -11,8 +11,10 @@ import math
 import os
 from typing import Any, Dict, List, Mapping, Optional, Sequence
 
-from .metrics import Metrics
-from .paper import (
+from ..episodes.policies import agent_label
+from ..episodes.records import EPISODE_COLUMNS, EpisodeRecord
+from ..metrics.aggregate import Metrics
+from .paper_results import (
     PAPER_FIGURES,
     PAPER_FIXED_WORLDS,
     PAPER_TABLE_NAMES,
@@ -20,8 +22,6 @@ from .paper import (
     PAPER_TEST1_EPISODES,
     REWARD_NOTE,
 )
-from .policies import agent_label
-from .records import EPISODE_COLUMNS, EpisodeRecord
 
 METRIC_COLUMNS = (
     "n_episodes", "success_rate", "collision_rate", "timeout_rate", "n_success", "n_coll", "n_timeout",

@@ -3,7 +3,8 @@
 Every family gets ``worlds_per_family`` worlds drawn from :data:`drl_nav.sim.families.VALIDATION_SEEDS` (a range
 training never draws from), ``episodes_per_world`` episodes each (noise-free, reset seeds ``episode_seed + i``),
 so that every agent meets exactly the same episodes.  The paper's test1 / test2 / test3 run under their own
-protocol (:mod:`drl_nav.eval.protocol`).  Episodes are played by the parallel runner (:mod:`drl_nav.eval.parallel`).
+protocol (:mod:`drl_nav.eval.episodes.protocol`).  Episodes are played by the parallel runner
+(:mod:`drl_nav.eval.episodes.parallel`).
 
 Writes into ``out``: ``worlds/`` (the generated worlds, map_server YAML + PGM), ``generalization.json``
 ({agent: {family or world: metrics}}, ``overall`` over the families), ``generalization.md`` (the table),
@@ -16,16 +17,16 @@ import sys
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from ..sim.families import VALIDATION_SEEDS, family_names, generate_world
-from ..sim.world import World
-from .colours import agent_colour
-from .metrics import summarise, world_metrics
-from .parallel import EpisodePlayer, play_plans, resolve_jobs
-from .policies import EvaluatedAgent, load_agents
-from .protocol import DEFAULT_EVAL_SEED, EpisodeSpec, episode_plan
-from .records import EpisodeRecord
-from .report import markdown_table, write_episodes_csv, write_json
-from .suites import SuiteOptions, register_suite
+from ...sim.families import VALIDATION_SEEDS, family_names, generate_world
+from ...sim.world import World
+from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
+from ..episodes.policies import EvaluatedAgent, load_agents
+from ..episodes.protocol import DEFAULT_EVAL_SEED, EpisodeSpec, episode_plan
+from ..episodes.records import EpisodeRecord
+from ..metrics.aggregate import summarise, world_metrics
+from ..outputs.colours import agent_colour
+from ..outputs.report import markdown_table, write_episodes_csv, write_json
+from .registry import SuiteOptions, register_suite
 
 OVERALL = "overall"
 """Key of the figures over every family's episodes together."""

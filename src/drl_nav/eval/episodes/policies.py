@@ -12,10 +12,10 @@ from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence
 
 import numpy as np
 
-from ..baselines.dwa import DWAConfig, DWAPolicy
-from ..checkpoint_paths import resolve_checkpoint
-from ..env.config import EnvConfig
-from .colours import FALLBACK_COLOURS, agent_colour
+from ...baselines.dwa import DWAConfig, DWAPolicy
+from ...checkpoint_paths import resolve_checkpoint
+from ...env.config import EnvConfig
+from ..outputs.colours import FALLBACK_COLOURS, agent_colour
 
 AGENT_LABELS = {
     "td3": "TD3",
@@ -30,7 +30,7 @@ DWA_SPEC = "dwa"
 
 
 class Policy(Protocol):
-    """Anything :func:`drl_nav.eval.runner.run_episode` can drive."""
+    """Anything :func:`drl_nav.eval.episodes.runner.run_episode` can drive."""
 
     name: str
     """Unique key of this policy in the outputs (an agent name such as 'td3', or 'dwa')."""
@@ -63,7 +63,7 @@ class LearnedPolicy:
     def from_model_dir(cls, path: str, name: Optional[str] = None) -> LearnedPolicy:
         """Load the checkpoint that ``path`` names (:func:`drl_nav.checkpoint_paths.resolve_checkpoint`: a model
         directory's ``checkpoints/best.pt``, else ``last.pt``, a ``.pt`` file, or a shipped model's name)."""
-        from ..agents.policy import HistoryPolicy  # torch is imported only when a learned policy is used
+        from ...agents.policy import HistoryPolicy  # torch is imported only when a learned policy is used
 
         checkpoint = resolve_checkpoint(path)
         return cls(HistoryPolicy.from_checkpoint(checkpoint), name=name, source=checkpoint)
@@ -106,7 +106,7 @@ def numerics_description() -> Dict[str, Any]:
     import platform
     import sys
 
-    from ..sim._raycast_c import cast_function
+    from ...sim._raycast_c import cast_function
 
     described: Dict[str, Any] = {
         "python": platform.python_version(), "numpy": np.__version__,

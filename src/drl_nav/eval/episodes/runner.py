@@ -5,11 +5,11 @@ from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
-from ..env.nav_env import NavEnv
-from ..sim.shortest_path import shortest_path_length
-from ..sim.types import Scan
-from ..sim.world import World
-from .clearance import min_footprint_clearance
+from ...env.nav_env import NavEnv
+from ...sim.shortest_path import shortest_path_length
+from ...sim.types import Scan
+from ...sim.world import World
+from ..metrics.clearance import min_footprint_clearance
 from .protocol import EpisodeSpec
 from .records import EpisodeRecord
 
@@ -95,7 +95,7 @@ def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optio
     policy.reset()
     bag = None
     if bag_path is not None:
-        from .bags import EpisodeBagWriter  # rosbags is needed only when recording
+        from ..outputs.bags import EpisodeBagWriter  # rosbags is needed only when recording
 
         bag = EpisodeBagWriter(bag_path)
         bag.start(env, obs, info)

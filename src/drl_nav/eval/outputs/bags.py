@@ -32,8 +32,8 @@ from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
-from ..env.tracker import OUTCOME_RUNNING
-from ..package_files import candidate_dirs
+from ...env.tracker import OUTCOME_RUNNING
+from ...package_files import candidate_dirs
 
 NAV_STATE_TYPE = "drl_nav/msg/NavState"
 TF_MESSAGE_TYPE = "tf2_msgs/msg/TFMessage"
@@ -181,7 +181,7 @@ class _Messages:
 
     def mover_markers(self, states: Any, seconds: float) -> Any:
         """One CYLINDER (disc) or CUBE (box) marker per mover, as drl_nav.ros.mover_msgs draws them."""
-        from ..sim.movers import DISPLAY_RGBA
+        from ...sim.movers import DISPLAY_RGBA
 
         t = self.t
         markers = []
@@ -281,7 +281,7 @@ class EpisodeBagWriter:
         c, m = self.config, self.messages
         scan = info.get("scan")
         if scan is None:
-            raise KeyError("EpisodeBagWriter needs info['scan'] (see drl_nav.eval.runner.ScanTap)")
+            raise KeyError("EpisodeBagWriter needs info['scan'] (see drl_nav.eval.episodes.runner.ScanTap)")
         pose = info["pose"]
         self._write(c.tf_topic, TF_MESSAGE_TYPE, m.tf(pose, now), now)
         self._write(c.scan_topic, "sensor_msgs/msg/LaserScan", m.scan(scan, now), now)

@@ -7,8 +7,8 @@ from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
-from ..env.tracker import OUTCOME_COLLISION, OUTCOME_GOAL, OUTCOME_TIMEOUT
-from ..sim.types import Box
+from ...env.tracker import OUTCOME_COLLISION, OUTCOME_GOAL, OUTCOME_TIMEOUT
+from ...sim.types import Box
 
 EPISODE_COLUMNS = (
     "agent", "world", "episode", "seed", "nominal", "noise_std", "dropout", "outcome", "steps", "return",

@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 
-from ..sim.geometry import disc_clearance, distance_to_blocked
-from ..sim.occupancy import OccupancyGrid
+from ...sim.geometry import disc_clearance, distance_to_blocked
+from ...sim.occupancy import OccupancyGrid
 
 
 def min_footprint_clearance(

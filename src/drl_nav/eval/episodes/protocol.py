@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import List, Optional
 
-from ..sim.world import World
+from ...sim.world import World
 
 DEFAULT_EVAL_SEED = 20_000
 """Seed of test episode 0 (episode i uses seed + i); apart from training (0) and its per-epoch evaluation (1e6)."""

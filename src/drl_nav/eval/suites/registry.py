@@ -1,10 +1,10 @@
 """Named evaluation suites: ``python -m drl_nav evaluate --model M --suite NAME``.
 
 A suite is a fixed set of worlds with its own protocol and score (``barn``: the BARN benchmark, see
-:mod:`drl_nav.eval.barn`).  Each one is a function of :class:`SuiteOptions` that writes its outputs
+:mod:`drl_nav.eval.suites.barn`).  Each one is a function of :class:`SuiteOptions` that writes its outputs
 into ``options.out`` and returns its summary (a JSON-able dict).  To add one::
 
-    from drl_nav.eval.suites import SuiteOptions, register_suite
+    from drl_nav.eval.suites.registry import SuiteOptions, register_suite
 
     def run_my_suite(options: SuiteOptions) -> dict:
         ...
@@ -20,7 +20,7 @@ import importlib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
-from ..config import suggest_key
+from ...config import suggest_key
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ class Suite:
 
 _SUITES: Dict[str, Suite] = {}
 
-SUITE_MODULES: List[str] = ["drl_nav.eval.barn", "drl_nav.eval.generalization"]
+SUITE_MODULES: List[str] = ["drl_nav.eval.suites.barn", "drl_nav.eval.suites.generalization"]
 """Modules that register suites when imported (append yours here)."""
 
 
@@ -108,7 +108,7 @@ def suite_from_cli(args: Any) -> int:
     data prints one error line and returns 2."""
     import sys
 
-    from ..sim.occupancy import WorldFileError
+    from ...sim.occupancy import WorldFileError
 
     models = tuple(m for group in args.model for m in group.split(",") if m)
     options = SuiteOptions(models=models, out=args.out, runs=args.runs, seed=args.seed, noise_std=args.noise_std,

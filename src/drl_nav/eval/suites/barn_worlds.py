@@ -21,11 +21,11 @@ from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..package_files import shipped_dir
-from ..sim.config import SimConfig
-from ..sim.importers import ImportConfig, import_sdf_world
-from ..sim.importers.sdf import WorldImportError
-from ..sim.importers.world_writer import ScenarioSpec
+from ...package_files import shipped_dir
+from ...sim.config import SimConfig
+from ...sim.importers import ImportConfig, import_sdf_world
+from ...sim.importers.sdf import WorldImportError
+from ...sim.importers.world_writer import ScenarioSpec
 from .barn_protocol import BarnProtocol, reference_path_length
 
 IMPORT_VERSION = 1

@@ -4,13 +4,13 @@ from __future__ import annotations
 import os
 from typing import Dict, List, Mapping, Sequence
 
-from ..sim.world import World
+from ...sim.world import World
+from ..episodes.policies import EvaluatedAgent
+from ..episodes.records import EpisodeRecord
+from ..metrics.aggregate import block_means
 from . import charts
 from .colours import hex_to_bgr
-from .metrics import block_means
-from .paper import PAPER_TEST1
-from .policies import EvaluatedAgent
-from .records import EpisodeRecord
+from .paper_results import PAPER_TEST1
 from .trajectories import PathStyle, agent_world_figure, draw_episode_figure, episode_caption, save_png
 
 PAIR_KINDS = ("td3", "gru_attention_td3")

@@ -5,14 +5,14 @@ import os
 import sys
 from typing import Any, Dict, List, Optional, Sequence
 
-from ..baselines.dwa import DWAConfig
-from ..sim.world import World
-from .charts import plot_noise_robustness
-from .metrics import summarise
-from .parallel import EpisodePlayer, play_plans, resolve_jobs
-from .policies import EvaluatedAgent, load_agents
-from .protocol import DEFAULT_EVAL_SEED, episode_plan
-from .report import write_json, write_report
+from ...baselines.dwa import DWAConfig
+from ...sim.world import World
+from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
+from ..episodes.policies import EvaluatedAgent, load_agents
+from ..episodes.protocol import DEFAULT_EVAL_SEED, episode_plan
+from ..metrics.aggregate import summarise
+from ..outputs.charts import plot_noise_robustness
+from ..outputs.report import write_json, write_report
 
 NOISE_LEVELS = (0.0, 0.05, 0.1, 0.2)
 """Laser range noise sigma of the sweep, m."""

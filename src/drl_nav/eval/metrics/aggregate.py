@@ -11,7 +11,7 @@ from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .records import EpisodeRecord
+from ..episodes.records import EpisodeRecord
 
 Metrics = Dict[str, Dict[str, Dict[str, Any]]]
 """{agent: {world: {metric: value}}}, the layout of ``metrics.json``."""

@@ -14,12 +14,12 @@ from typing import List, NamedTuple, Optional, Sequence, Tuple
 import cv2
 import numpy as np
 
-from ..sim import render
-from ..sim.geometry import rasterise_boxes
-from ..sim.movers import DISPLAY_RGBA
-from ..sim.occupancy import UNKNOWN
-from ..sim.world import World
-from .records import EpisodeRecord
+from ...sim import render
+from ...sim.geometry import rasterise_boxes
+from ...sim.movers import DISPLAY_RGBA
+from ...sim.occupancy import UNKNOWN
+from ...sim.world import World
+from ..episodes.records import EpisodeRecord
 
 START_COLOUR = (140, 140, 0)  # teal: the agents' colours include green
 COLLISION_COLOUR = (0, 0, 0)

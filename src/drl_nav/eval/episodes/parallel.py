@@ -16,9 +16,9 @@ import os
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from ..baselines.dwa import DWAConfig
-from ..sim.world import World
-from .bags import bag_path, remove_active_bags
+from ...baselines.dwa import DWAConfig
+from ...sim.world import World
+from ..outputs.bags import bag_path, remove_active_bags
 from .policies import DWA_SPEC, EvaluatedAgent, load_agents, pin_eval_numerics
 from .protocol import EpisodeSpec
 from .records import EpisodeRecord
@@ -35,7 +35,7 @@ class EpisodeTask:
     """Path of the world YAML."""
     episodes: Tuple[EpisodeSpec, ...]
     bag_dir: Optional[str] = None
-    """Write each episode's rosbag under this OUT directory (see :func:`drl_nav.eval.bags.bag_path`)."""
+    """Write each episode's rosbag under this OUT directory (see :func:`drl_nav.eval.outputs.bags.bag_path`)."""
 
 
 class EpisodePlayer:

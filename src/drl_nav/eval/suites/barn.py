@@ -1,15 +1,15 @@
 """The BARN benchmark suite: ``python -m drl_nav evaluate --model M --suite barn [--barn SRC] [--runs N]``.
 
 Every agent (and the DWA baseline) drives from BARN's start to its goal in each imported world
-(:mod:`drl_nav.eval.barn_worlds`) under the fixed-world protocol of :mod:`drl_nav.eval.protocol`:
+(:mod:`drl_nav.eval.suites.barn_worlds`) under the fixed-world protocol of :mod:`drl_nav.eval.episodes.protocol`:
 run 0 is the nominal noise-free one, later runs have laser noise ``repeat_noise_std`` (0.02 m), and
 ``--noise-std`` sets the noise of every run.  Episodes are played by the parallel episode runner
-(:mod:`drl_nav.eval.parallel`).
+(:mod:`drl_nav.eval.episodes.parallel`).
 
 One episode gives both successes: it runs to the project's own goal tolerance (``EnvConfig
 .goal_tolerance``, 0.1 m) or a collision or the 100 s limit, and BARN's success is read from its
 trajectory: the first pose within 1 m of the goal, which ends a BARN run (a later collision does not
-count).  Scores (:func:`drl_nav.eval.barn_protocol.barn_score`) use BARN's success and time, with
+count).  Scores (:func:`drl_nav.eval.suites.barn_protocol.barn_score`) use BARN's success and time, with
 T_opt over the challenge's 2 m/s and over this robot's own v_max.
 
 Outputs in OUT: ``barn_runs.csv`` (one row per run), ``barn.json`` (summaries per agent: all runs,
@@ -27,20 +27,20 @@ from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ..baselines.dwa import DWAConfig
-from ..env.config import EnvConfig
-from ..sim.config import SimConfig
-from ..sim.importers.sdf import WorldImportError
-from ..sim.importers.world_writer import check_scenario
-from ..sim.world import World
+from ...baselines.dwa import DWAConfig
+from ...env.config import EnvConfig
+from ...sim.config import SimConfig
+from ...sim.importers.sdf import WorldImportError
+from ...sim.importers.world_writer import check_scenario
+from ...sim.world import World
+from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
+from ..episodes.policies import DWA_SPEC, load_agents
+from ..episodes.protocol import DEFAULT_EVAL_SEED, episode_plan
+from ..episodes.records import EpisodeRecord
+from ..outputs.report import markdown_table, write_json
 from .barn_protocol import BarnProtocol, barn_score, barn_split, first_arrival_step
 from .barn_worlds import BarnWorld, load_barn_worlds
-from .parallel import EpisodePlayer, play_plans, resolve_jobs
-from .policies import DWA_SPEC, load_agents
-from .protocol import DEFAULT_EVAL_SEED, episode_plan
-from .records import EpisodeRecord
-from .report import markdown_table, write_json
-from .suites import SuiteOptions, register_suite
+from .registry import SuiteOptions, register_suite
 
 DEFAULT_RUNS = 2
 """Runs per world: the nominal one and one with the protocol's 0.02 m laser noise."""
@@ -308,7 +308,7 @@ def select_worlds(spec: Optional[str]) -> Optional[List[int]]:
 
 
 def run_barn_suite(options: SuiteOptions) -> Dict[str, Any]:
-    """The ``barn`` suite of :mod:`drl_nav.eval.suites`; ``options.extra``: ``indices`` (a list) or
+    """The ``barn`` suite of :mod:`drl_nav.eval.suites.registry`; ``options.extra``: ``indices`` (a list) or
     ``worlds`` (a :func:`select_worlds` value)."""
     indices = options.extra.get("indices")
     if indices is None:

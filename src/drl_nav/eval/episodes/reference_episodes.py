@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from ..checkpoint_paths import shipped_model_dir
-from ..sim.world import World
+from ...checkpoint_paths import shipped_model_dir
+from ...sim.world import World
 from .parallel import EpisodePlayer, play_plans
 from .policies import load_agents, pin_eval_numerics
 from .protocol import episode_plan
