@@ -28,16 +28,31 @@ def experiment_command(out, recipe, *extra):
     return [sys.executable, "-m", "drl_nav"] + [str(a) for a in args]
 
 
-def ray_task_pids(name="ray::train_task"):
+def parent_pid(pid):
+    """The parent of process ``pid`` (0 once it is gone)."""
+    try:
+        with open("/proc/%d/stat" % pid) as handle:
+            return int(handle.read().rsplit(")", 1)[1].split()[1])
+    except (OSError, IndexError, ValueError):
+        return 0
+
+
+def ray_task_pids(ancestor, name="ray::train_task"):
+    """The Ray training-task workers among ``ancestor``'s descendants (never another experiment's on this machine)."""
     pids = []
     for entry in os.listdir("/proc"):
         if entry.isdigit():
             try:
                 with open("/proc/%s/cmdline" % entry, "rb") as handle:
-                    if handle.read().split(b"\0")[0].decode(errors="replace").startswith(name):
-                        pids.append(int(entry))
+                    if not handle.read().split(b"\0")[0].decode(errors="replace").startswith(name):
+                        continue
             except OSError:
                 continue
+            pid = int(entry)
+            while pid > 1 and pid != ancestor:
+                pid = parent_pid(pid)
+            if pid == ancestor:
+                pids.append(int(entry))
     return pids
 
 
@@ -59,7 +74,7 @@ def test_ray_gives_the_local_table_and_resumes_a_killed_job(tmp_path):
             runs = [ExperimentJob(a, s).run_dir(ExperimentSettings(out=str(out))) for a in ("td3", "gru_td3")
                     for s in (0, 1)]
             if any(0 < run_progress(r).get("epoch", 0) < TINY["epochs"] for r in runs):
-                for pid in ray_task_pids()[:1]:
+                for pid in ray_task_pids(process.pid)[:1]:
                     os.kill(pid, signal.SIGKILL)
                     killed.append(pid)
             time.sleep(0.05)
