@@ -13,7 +13,7 @@ import yaml
 from drl_nav.agents import TD3, AgentConfig, HistoryPolicy, Trainer, TrainerConfig, evaluate, train
 from drl_nav.agents.checkpoint import CheckpointError, load_checkpoint
 from drl_nav.agents.runlog import LOG_COLUMNS, WALL_TIME_COLUMNS, ProgressBar, read_log_csv
-from drl_nav.agents.trainer import best_row, has_selection, selection_score
+from drl_nav.agents.trainer import TrainingWarning, best_row, has_selection, selection_score
 from toy_env import PointGoalEnv
 
 SMALL = dict(hidden_sizes=(32, 32), gru_hidden=16, attention_size=8, history_length=4, batch_size=16)
@@ -99,6 +99,20 @@ def test_run_directory_holds_config_log_and_checkpoints(tmp_path):
     for row in result.rows:
         assert math.isclose(row["success_rate"] + row["collision_rate"] + row["timeout_rate"], 1.0)
     assert sorted(os.listdir(os.path.join(run_dir, "checkpoints"))) == ["best.pt", "last.pt"]
+
+
+def test_values_that_do_not_apply_are_empty_cells_not_nan(tmp_path):
+    """Within start_steps no update runs (no losses) and without selection episodes there is no select_*."""
+    run_dir = str(tmp_path / "run")
+    with pytest.warns(TrainingWarning):
+        train(*configs("td3", epochs=1, steps=100, select_episodes=0), make_env, run_dir)
+    with open(os.path.join(run_dir, "log.csv")) as stream:
+        assert "nan" not in stream.read()
+    row = read_log_csv(os.path.join(run_dir, "log.csv"))[0]
+    assert row["updates"] == "0" and tuple(row) == LOG_COLUMNS
+    empty = {"mean_q", "critic_loss", "actor_loss", "select_success_rate", "select_return"}
+    assert {k for k, v in row.items() if v == ""} == empty
+    assert not has_selection(row)
 
 
 def test_progress_bar_redraws_one_line():

@@ -22,7 +22,10 @@ LOG_COLUMNS = (
     "mean_q", "critic_loss", "actor_loss",
 ) + WALL_TIME_COLUMNS
 """Columns of ``log.csv``, one row per epoch.  Rates are fractions of the evaluation episodes; ``select_*`` are
-those of the selection episodes that choose best.pt (empty when the run has none)."""
+those of the selection episodes that choose best.pt.  A value that does not apply to an epoch is an empty cell,
+not ``nan``: ``select_*`` in a run without selection episodes, ``mean_q``, ``critic_loss`` and ``actor_loss`` in
+an epoch without a gradient update (within ``start_steps``; ``updates`` says how many ran), ``train_success_rate``
+in an epoch where no training episode ended.  CSV readers (pandas, spreadsheets) read an empty cell as missing."""
 FAMILY_PREFIX = "success_"
 """Prefix of the per-world-family success columns (``success_<family>``): success rate of that family's episodes
 among an epoch's evaluation and selection episodes, when the env names a family in ``info['world_family']``."""
@@ -81,13 +84,35 @@ def write_config_yaml(config: Mapping[str, Any], path: str) -> None:
 
 
 def _format(value: Any) -> str:
+    """A cell of ``log.csv``: empty for a value that does not apply (nan), else the number's repr."""
     if isinstance(value, float):
-        return "nan" if math.isnan(value) else repr(value)
+        return "" if math.isnan(value) else repr(value)
     return str(value)
 
 
+def progress_line(epoch: int, epochs: int, step: int, total_steps: int, success: float, r_epoch: float,
+                  width: int = 24) -> str:
+    """``[#####.....] epoch 3/100 step 12000/500000 success 0.45 R_epoch 12.30``; nan values print as '-'.
+
+    ``success``: of the last training episodes; ``r_epoch``: of the last evaluated epoch.  The in-process trainer
+    draws it as its progress bar, the ROS trainer logs it once per epoch."""
+    total_steps = max(1, total_steps)
+    filled = int(width * min(1.0, step / total_steps))
+    return "[%s%s] epoch %d/%d step %d/%d success %s R_epoch %s" % (
+        "#" * filled, "." * (width - filled), epoch, epochs, step, total_steps,
+        "-" if math.isnan(success) else "%.2f" % success, "-" if math.isnan(r_epoch) else "%.2f" % r_epoch)
+
+
+def training_summary(agent: str, run_dir: str, rows: Sequence[Mapping[str, Any]]) -> str:
+    """``trained td3 in DIR: 2 epochs, final R_epoch -83.6, success 0 %, wall 2 s``: a training run's last line."""
+    last = rows[-1] if rows else {}
+    return "trained %s in %s: %d epochs, final R_epoch %.1f, success %.0f %%, wall %.0f s" % (
+        agent, run_dir, len(rows), last.get("R_epoch", float("nan")), 100 * last.get("success_rate", float("nan")),
+        last.get("wall_time_s", float("nan")))
+
+
 class ProgressBar:
-    """``[#####.....] epoch 3/100 step 12000/500000 success 0.45 R_epoch 12.30`` redrawn in place on stderr.
+    """:func:`progress_line` redrawn in place on stderr.
 
     On a stream that is not a terminal (a file, a CI log) there are no ``\\r`` redraws: one plain line
     per forced update (each epoch's end) and at most one more every ``line_interval_s`` seconds.
@@ -113,10 +138,7 @@ class ProgressBar:
         if not self.enabled or (not force and now - self._last < self.min_interval_s):
             return
         self._last = now
-        filled = int(self.width * min(1.0, step / self.total_steps))
-        line = "[%s%s] epoch %d/%d step %d/%d success %s R_epoch %s" % (
-            "#" * filled, "." * (self.width - filled), epoch, epochs, step, self.total_steps,
-            "-" if math.isnan(success) else "%.2f" % success, "-" if math.isnan(r_epoch) else "%.2f" % r_epoch)
+        line = progress_line(epoch, epochs, step, self.total_steps, success, r_epoch, self.width)
         if not self.interactive:
             self.stream.write(line + "\n")
             self.stream.flush()
