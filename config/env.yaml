@@ -1,5 +1,5 @@
 # Private parameters of gazebo_env (see `drl_nav.ros.env_core.GazeboEnvConfig`).
-# world, first_seed, episode_seeds and env/max_steps come from env.launch arguments.
+# world, first_seed, episode_seeds, env/max_steps and log_episodes (arg verbose) come from env.launch arguments.
 auto_reset: true            # call reset_world to start each episode (false on a real robot)
 max_episodes: 0             # stop resetting after this many finished episodes; 0 = never
 wait_for_agent: false       # hold the first reset until r1/agent_ready (test.launch, train.launch: true)

@@ -16,6 +16,7 @@
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config."/>
   <arg name="required" default="false" doc="End the whole launch when the world node or gazebo_env exits."/>
   <arg name="wait_for_agent" default="false" doc="Start the world paused and hold the first episode until the agent announces robot/agent_ready (agent_node does)."/>
+  <arg name="verbose" default="true" doc="Log each episode (world_node's reset, gazebo_env's start and end) at INFO; false: at DEBUG."/>
   <arg name="wait_for_subscribers" default="[]" doc="With wait_for_agent: YAML list of nodes (e.g. [recorder]) that must be connected to every publisher of their topics before episode 1."/>
 
   <arg name="v_max" default="" doc="Largest forward speed, m/s, shared by every node (robot_limits); empty = the configs' default."/>
@@ -34,6 +35,7 @@
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="required" value="$(arg required)"/>
     <arg name="paused" value="$(arg wait_for_agent)"/>
+    <arg name="verbose" value="$(arg verbose)"/>
     <arg name="robot" value="$(arg robot)"/>
     <arg name="v_max" value="$(arg v_max)"/>
     <arg name="omega_max" value="$(arg omega_max)"/>
@@ -48,6 +50,7 @@
     <rosparam param="episode_seeds" subst_value="true">$(arg episode_seeds)</rosparam>
     <param name="max_episodes" value="$(arg max_episodes)"/>
     <param name="wait_for_agent" value="$(arg wait_for_agent)"/>
+    <param name="log_episodes" value="$(arg verbose)"/>
     <rosparam param="wait_for_subscribers" subst_value="true">$(arg wait_for_subscribers)</rosparam>
     <param if="$(eval int(arg('max_steps')) > 0)" name="env/max_steps" value="$(arg max_steps)"/>
     <remap from="nav_state" to="$(arg robot)/nav_state"/>

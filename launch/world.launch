@@ -11,6 +11,7 @@
   <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config."/>
   <arg name="required" default="false" doc="End the whole launch when the world node exits."/>
+  <arg name="verbose" default="true" doc="Log each reset (one line per episode) at INFO; false: at DEBUG."/>
   <arg name="v_max" default="" doc="Largest forward speed, m/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="control_period" default="" doc="Sim time between two control steps, s, shared by every node (robot_limits); empty = the default."/>
@@ -30,6 +31,7 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="paused" value="$(arg paused)"/>
+    <param name="log_episodes" value="$(arg verbose)"/>
     <param name="sim/laser/noise_std" value="$(arg noise_std)"/>
     <param name="sim/laser/dropout" value="$(arg dropout)"/>
     <remap from="cmd_vel" to="$(arg robot)/cmd_vel"/>

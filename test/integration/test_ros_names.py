@@ -92,7 +92,7 @@ def test_two_robots_train_side_by_side_on_one_master(roscore, tmp_path):
             assert launch.wait(timeout=300) == 0, launch.output()[-3000:]
         except subprocess.TimeoutExpired:
             raise AssertionError("%s did not end\n%s" % (ns, roscore.logs())) from None
-        assert "agent_node: finished: training done" in launch.output()
+        assert "agent_node: finished: trained td3 in %s: 1 epochs" % (tmp_path / ns) in launch.output()
         rows = list(csv.DictReader(open(tmp_path / ns / "log.csv")))
         assert len(rows) == 1 and int(rows[0]["env_steps"]) >= 300, rows
         assert (tmp_path / ns / "checkpoints" / "best.pt").is_file()

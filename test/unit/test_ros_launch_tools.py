@@ -49,6 +49,22 @@ def test_a_node_that_died_unrequired_and_a_clean_end():
     assert watch("[recorder-4] process has finished cleanly\n" + FINISHED_LAUNCH).failure() is None
 
 
+# Ctrl-C to agent_node alone: it logs where training stopped, exits 130, and roslaunch reports a required death.
+INTERRUPTED_LAUNCH = """\x1b[33m[WARN] [1.0, 80.0]: agent_node: interrupted: training stopped in epoch 2/5 at env step
+552; /runs/td3/checkpoints/last.pt (epoch 1, env step 317) kept: resume with resume:=true\x1b[0m
+\x1b[31m%sREQUIRED process [agent_node-3] has died!
+process has died [pid 21828, exit code 130, cmd /ws/devel/lib/drl_nav/agent_node __name:=agent_node].
+""" % RULE
+
+
+def test_an_interrupted_node_is_no_failure_but_a_status_130_without_its_line_is():
+    found = watch(INTERRUPTED_LAUNCH)
+    assert found.interrupted == ["agent_node"] and found.exit_codes == {"agent_node-3": 130}
+    assert found.failure() is None
+    assert watch(INTERRUPTED_LAUNCH.replace("interrupted:", "stopped:")).failure() == (
+        "agent_node exited with status 130")
+    assert watch(FINISHED_LAUNCH).interrupted == []
+
 def test_roslaunch_command_for_a_package_file_or_a_path(tmp_path):
     assert roslaunch_command("test.launch", ["world:=test2"]) == [
         "roslaunch", "--screen", "drl_nav", "test.launch", "world:=test2"]

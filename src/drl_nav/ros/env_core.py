@@ -89,6 +89,9 @@ class GazeboEnvConfig:
     """Wall seconds between two updates of the path and the text marker (only while subscribed)."""
     text_marker: bool = True
     """Publish a text marker with episode, step, v and omega on ``status_marker``."""
+    log_episodes: bool = True
+    """Log each episode's start and end at INFO; false: at DEBUG (training: one line per epoch instead), which
+    ``rosservice call /gazebo_env/set_logger_level rosout debug`` shows again."""
     env: Dict[str, Any] = field(default_factory=dict)
     """Overrides of :class:`drl_nav.env.EnvConfig` (``max_steps``, ``laser_collision_range``, ``reward``...)."""
 

@@ -134,7 +134,7 @@ class GazeboEnvNode(EnvOutputs):
 
     def episode_result(self, data: EpisodeResultData) -> None:
         self.result_pub.publish(episode_result_msg(self._result_cls, data, self.config.map_frame))
-        rospy.loginfo("gazebo_env: episode %d: %s after %d steps, return %.2f, path %.2f m, %.1f s (seed %d)" % (
+        self._log_episode("gazebo_env: episode %d: %s after %d steps, return %.2f, path %.2f m, %.1f s (seed %d)" % (
             data.episode, data.outcome, data.steps, data.episode_return, data.path_length, data.sim_duration,
             data.seed))
 
@@ -142,9 +142,13 @@ class GazeboEnvNode(EnvOutputs):
         del self._path_poses[:], self._path_stamps[:]
         tolerance = self.env_config.goal_tolerance
         self.goal_marker_pub.publish(goal_marker_msg(data.goal, data.stamp, self.config.map_frame, tolerance))
-        rospy.loginfo("gazebo_env: episode %d (%s, seed %d): start (%.2f, %.2f, %.2f), goal (%.2f, %.2f)" % (
+        self._log_episode("gazebo_env: episode %d (%s, seed %d): start (%.2f, %.2f, %.2f), goal (%.2f, %.2f)" % (
             data.episode, data.source, data.seed, data.start.x, data.start.y, data.start.yaw, data.goal[0],
             data.goal[1]))
+
+    def _log_episode(self, line: str) -> None:
+        """An episode's start or end line: INFO, or DEBUG without ``~log_episodes``."""
+        (rospy.loginfo if self.config.log_episodes else rospy.logdebug)(line)
 
     def request_reset(self, seed: int) -> None:
         self._resets.put(seed)
@@ -303,7 +307,8 @@ def main() -> None:
       ~sync_tolerance (s, 0.0 = equal stamps),
       ~control_period (s, 0.1; 0 = every scan), ~control_period_slack (s, 0.005), ~max_odom_jump (m, 1.0;
       0 = off), ~reset_timeout (wall s, 5.0; 0 = wait forever), ~map_frame (str, "map"), ~warn_period (wall s, 5.0),
-      ~viz_period (wall s, 0.2), ~text_marker (bool, true), ~env (dict of drl_nav.env.EnvConfig fields:
+      ~viz_period (wall s, 0.2), ~text_marker (bool, true), ~log_episodes (bool, true: each episode's start
+      and end at INFO; false: at DEBUG), ~env (dict of drl_nav.env.EnvConfig fields:
       max_steps, goal_tolerance (m), laser_collision_range (m; set it on a robot without a contact sensor),
       sector_fov_deg, reward...).
     robot_limits (parent namespace, see drl_nav.ros.shared_limits): v_max, omega_max and control_period shared

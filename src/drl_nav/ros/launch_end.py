@@ -5,6 +5,9 @@ roslaunch has no call that ends a launch.  A ``required`` node that exits makes 
 work is done (agent_node after its episodes or its training) logs one "finished" line and sends SIGINT
 to the roslaunch that started it: roslaunch then stops every node, this one included, as on Ctrl-C, and
 exits 0.  ``required="true"`` stays on the nodes, so a node that fails still ends the launch.
+
+A node whose work Ctrl-C cut short logs one ``who: interrupted: what`` warning instead; roslaunch exits 0 either
+way, so ``python -m drl_nav.ros.run_launch`` reads that line to exit 130, as an interrupted in-process command.
 """
 from __future__ import annotations
 
@@ -16,6 +19,8 @@ import rospy
 
 FALLBACK_S = 20.0
 """Wall seconds to wait for roslaunch to stop this node before it shuts down by itself."""
+EXIT_INTERRUPTED = 130
+"""Exit status of a node interrupted before its work was done (128 + SIGINT, as ``python -m drl_nav``)."""
 
 
 def is_roslaunch(pid: int) -> bool:
@@ -43,3 +48,8 @@ def end_launch(who: str, reason: str) -> None:
         timer.start()
     else:
         rospy.signal_shutdown(reason)
+
+
+def log_interrupted(who: str, what: str) -> None:
+    """Log ``who: interrupted: what`` (a warning): the line that tells an interrupted launch from a finished one."""
+    rospy.logwarn("%s: interrupted: %s" % (who, what))

@@ -4,7 +4,9 @@ roslaunch exits 0 whatever its nodes did: a node that dies with a FATAL error an
 its episodes look the same to a shell.  This command runs roslaunch, passes its output through, and
 watches it for the lines roslaunch prints when a node dies ("process has died [pid P, exit code C,
 ...]") and the nodes' ``[FATAL]`` lines.  It exits 0 only when roslaunch ended with no node failing,
-and otherwise 1, with one last line on stderr naming the node, its exit status and its FATAL message.
+and otherwise 1, with one last line on stderr naming the node, its exit status and its FATAL message;
+130 after Ctrl-C, to this command or to roslaunch alone (a node then logs ``NODE: interrupted: ...``, see
+:mod:`drl_nav.ros.launch_end`), and 124 after ``--timeout``.
 Relative paths in ``model``, ``out``, ``bag_dir`` and ``world`` are taken from the current directory
 (roslaunch alone takes them from ROS_HOME, its nodes' working directory).
 """
@@ -25,6 +27,7 @@ DIED = re.compile(r"process has died \[pid \d+, exit code (-?\d+)")
 NAMED_DIED = re.compile(r"\[([^\]\s]+)\] process has died \[pid \d+, exit code (-?\d+)")
 REQUIRED_DIED = re.compile(r"REQUIRED process \[([^\]\s]+)\] has died!")
 FATAL = re.compile(r"\[FATAL\](?: \[[^\]]*\])?:? (.*)")
+INTERRUPTED = re.compile(r"\]: ([^\s:]+): interrupted: ")
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]|\x1b\][^\x07]*\x07")
 EXIT_INTERRUPTED = 130
 EXIT_TIMEOUT = 124
@@ -43,6 +46,8 @@ class LaunchWatch:
     """Process name (``agent_node-3``) -> exit status of each node that died while the launch ran."""
     fatal: List[str] = field(default_factory=list)
     """The text of every ``[FATAL]`` line, in order."""
+    interrupted: List[str] = field(default_factory=list)
+    """Nodes that logged ``NODE: interrupted: ...``: Ctrl-C cut their work short (their status 130 is no failure)."""
     _required: Optional[str] = None
 
     def feed(self, line: str) -> None:
@@ -63,13 +68,17 @@ class LaunchWatch:
         match = FATAL.search(line)
         if match:
             self.fatal.append(match.group(1).strip())
+            return
+        match = INTERRUPTED.search(line)
+        if match:
+            self.interrupted.append(match.group(1))
 
     def failure(self) -> Optional[str]:
         """One line naming the first failed node, its status and FATAL message; None when none failed."""
         for process, code in self.exit_codes.items():
-            if code == 0:
-                continue
             node = node_of(process)
+            if code == 0 or (code == EXIT_INTERRUPTED and node in self.interrupted):
+                continue
             messages = [m for m in self.fatal if m.startswith(node + ":")] or self.fatal
             reason = (": " + messages[0]) if messages else ""
             return "%s exited with status %d%s" % (node, code, reason)
@@ -150,7 +159,7 @@ def run(target: str, launch_args: List[str], timeout: Optional[float] = None) ->
     if timed_out.is_set():
         print("run_launch: %s stopped after the %.0f s timeout" % (name, timeout), file=sys.stderr)
         return EXIT_TIMEOUT
-    if interrupted:
+    if interrupted or watch.interrupted:
         print("run_launch: %s interrupted" % name, file=sys.stderr)
         return EXIT_INTERRUPTED
     return 0

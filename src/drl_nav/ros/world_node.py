@@ -54,6 +54,8 @@ class WorldNodeConfig:
     odom_frame: str = "odom"
     base_frame: str = "base_link"
     laser_frame: str = "laser"
+    log_episodes: bool = True
+    """Log each reset (an episode's placement) at INFO; false: at DEBUG (training), except the start-up one."""
     sim: Dict[str, Any] = field(default_factory=dict)
     """Simulator overrides, keys of :class:`drl_nav.sim.SimConfig` (e.g. ``laser: {noise_std: 0.05}``)."""
 
@@ -169,7 +171,8 @@ class WorldNode:
         self.goal_pub.publish(conv.goal_msg(episode.goal, stamp, self.config.map_frame))
         self._publish_state(False, stamp)
         # The world counts its placements (the start-up one is 1); gazebo_env numbers the episodes it runs.
-        rospy.loginfo("world_node: reset %d%s in '%s' (seed %s): start (%.2f, %.2f, %.2f), goal (%.2f, %.2f)" % (
+        log = rospy.loginfo if self.config.log_episodes or self.sim.episode_count == 1 else rospy.logdebug
+        log("world_node: reset %d%s in '%s' (seed %s): start (%.2f, %.2f, %.2f), goal (%.2f, %.2f)" % (
             self.sim.episode_count, " (start-up)" if self.sim.episode_count == 1 else "", self.sim.world.name,
             seed, episode.start.x, episode.start.y, episode.start.yaw, episode.goal[0], episode.goal[1]))
         return episode
@@ -261,6 +264,7 @@ def main() -> None:
       ~real_time_factor (float, 1.0; 0 = lockstep: as fast as the agent answers), ~seed (int, 0),
       ~paused (bool, false; realtime: start paused until unpause_physics), ~watchdog_timeout (s, 0.5),
       ~publish_clock (bool, true), ~publish_tf (bool, true), ~map_frame/~odom_frame/~base_frame/~laser_frame,
+      ~log_episodes (bool, true: each reset at INFO; false: at DEBUG),
       ~sim (dict of SimConfig overrides, e.g. {laser: {noise_std: 0.05, beams: 360}}).
       robot_limits (parent namespace, see drl_nav.ros.shared_limits): v_max, omega_max and control_period
       shared with gazebo_env and agent_node; they set ~sim/robot/v_max, ~sim/robot/omega_max and
