@@ -1,6 +1,7 @@
-# The generalist recipe: the same agents, trained over a distribution of worlds instead of the one train world.
-# Used unchanged for all three agents, e.g.
-#   python -m drl_nav train --agent gru_attention_td3 --config config/generalist.yaml --seed 0 --out runs/generalist/gru_attention_td3
+# The generalist recipe: the same agents, trained over a distribution of worlds, some with moving obstacles,
+# instead of the one train world. Used unchanged for all three agents, e.g.
+#   python -m drl_nav train --agent gru_attention_td3 --config config/generalist.yaml --seed 0 \
+#       --out runs/generalist/gru_attention_td3/seed_0 --no-progress        # add --resume to continue
 # Sections: agent (drl_nav.agents.AgentConfig), trainer (TrainerConfig), worlds (drl_nav.env.world_mix.WorldMixConfig).
 # Keys left out keep the paper recipe's defaults.  docs/generalist.md says why each value is what it is.
 
@@ -8,6 +9,7 @@ agent:
   history_length: 16        # 1.6 s of memory (the paper's 8 steps is 0.8 s: too short to leave a room or a dead end)
   buffer_size: 300000       # transitions; the worlds change every episode, so an older transition is still useful
   expl_noise_decay_steps: 200000
+  train_every: 2            # one update every 2 env steps: config/fast.yaml's setting (docs/performance.md)
 
 trainer:
   epochs: 100
@@ -18,13 +20,15 @@ trainer:
   async_evaluation: true    # the epoch's evaluation runs in a worker process while the next epoch trains
 
 # A new world every episode: its family by weight, its seed from the training range (never a validation seed).
+# Offices, pillar fields and open ground carry moving obstacles (drl_nav.sim.movers; 0.1-0.6 m/s, each mover
+# bouncing, patrolling or random-walking); corridors and mazes stay static, as do half of the paths' worlds.
 worlds:
   episodes_per_world: 1
   families:
-    office: {weight: 1.0}       # doors 0.8-1.5 m, corridors 1.2-2.2 m
+    office: {weight: 1.0, movers: {count: 2, speed_range: [0.1, 0.5], motion: mixed}}   # doors 0.8-1.5 m
     corridors: {weight: 1.0}    # widths 1.0-2.5 m, dead ends and pockets
     maze: {weight: 1.0}         # passages 1.2-2.5 m, perfect or braided
-    pillars: {weight: 1.0}      # plain fields and BARN-like channel fields
-    open: {weight: 1.0}         # like the train world, 8-20 m
-  paths: [train]                # the paper's train world stays in the mix
-  paths_weight: 0.5
+    pillars: {weight: 1.0, movers: {count: 2, speed_range: [0.1, 0.6], motion: mixed}}  # plain and BARN-like channel fields
+    open: {weight: 1.0, movers: {count: 3, speed_range: [0.1, 0.6], motion: mixed}}     # like the train world, 8-20 m
+  paths: [train, train_movers]  # the paper's train world and its 4-mover twin stay in the mix
+  paths_weight: 1.0

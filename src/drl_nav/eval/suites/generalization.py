@@ -3,12 +3,14 @@
 Every family gets ``worlds_per_family`` worlds drawn from :data:`drl_nav.sim.families.VALIDATION_SEEDS` (a range
 training never draws from), ``episodes_per_world`` episodes each (noise-free, reset seeds ``episode_seed + i``),
 so that every agent meets exactly the same episodes.  The paper's test1 / test2 / test3 run under their own
-protocol (:mod:`drl_nav.eval.episodes.protocol`).  Episodes are played by the parallel runner
+protocol (:mod:`drl_nav.eval.episodes.protocol`), and the BARN worlds (:mod:`drl_nav.eval.suites.barn`) under
+BARN's, one nominal run per world by default.  Episodes are played by the parallel runner
 (:mod:`drl_nav.eval.episodes.parallel`).
 
 Writes into ``out``: ``worlds/`` (the generated worlds, map_server YAML + PGM), ``generalization.json``
-({agent: {family or world: metrics}}, ``overall`` over the families), ``generalization.md`` (the table),
-``episodes.csv`` and ``success_per_family.png``.
+({agent: {family or world: metrics}}, ``overall`` over the families, ``barn`` over the BARN runs),
+``generalization.md`` (the table), ``episodes.csv``, ``success_per_family.png`` and ``barn/`` (BARN's own
+outputs: per-run CSV, scores).
 """
 from __future__ import annotations
 
@@ -26,8 +28,11 @@ from ..episodes.records import EpisodeRecord
 from ..metrics.aggregate import summarise, world_metrics
 from ..outputs.colours import agent_colour
 from ..outputs.report import markdown_table, write_episodes_csv, write_json
+from .barn import run_barn, select_worlds
 from .registry import SuiteOptions, register_suite
 
+BARN = "barn"
+"""Key of the figures over the BARN runs."""
 OVERALL = "overall"
 """Key of the figures over every family's episodes together."""
 FAMILY_SEED_STRIDE = 10_000
@@ -50,10 +55,19 @@ class GeneralizationConfig:
     """Shipped worlds played under the paper's protocol as well (empty: none)."""
     paper_seed: int = DEFAULT_EVAL_SEED
     """Reset seed of episode 0 in the paper's worlds."""
+    barn_worlds: Optional[str] = "all"
+    """BARN worlds played as well: ``all`` (250), ``train``, ``validation`` (its split) or indices such as
+    ``1-50``; ``None``: no BARN."""
+    barn_runs: int = 1
+    """Runs per BARN world (run 0 is noise-free; later runs add BARN's laser noise)."""
+    barn_source: Optional[str] = None
+    """A BARN folder or tarball (``None``: the shipped one)."""
 
     def __post_init__(self) -> None:
         if self.worlds_per_family < 1 or self.episodes_per_world < 1:
             raise ValueError("worlds_per_family and episodes_per_world must be >= 1")
+        if self.barn_runs < 1:
+            raise ValueError("barn_runs must be >= 1")
         if self.worlds_per_family > FAMILY_SEED_STRIDE:
             raise ValueError("worlds_per_family must be <= %d" % FAMILY_SEED_STRIDE)
         unknown = [f for f in self.families if f not in family_names()]
@@ -105,13 +119,18 @@ def run_generalization(models: Sequence[str], out: str, config: GeneralizationCo
     records: List[EpisodeRecord] = [r for done in played for r in done]
     metrics = suite_metrics(agents, records, family_of_world={w.name: family_of[w.path] for ws in suite.values()
                                                               for w in ws})
-    write_json(os.path.join(out, "generalization.json"), {"config": _describe(config, models), "metrics": metrics})
     write_episodes_csv(os.path.join(out, "episodes.csv"), records)
-    table = format_table(agents, metrics, list(config.families) + [OVERALL] + list(config.paper_worlds))
+    if config.barn_worlds is not None:
+        add_barn(metrics, run_barn(list(models), os.path.join(out, BARN), source=config.barn_source,
+                                   runs=config.barn_runs, seed=config.paper_seed, baseline=False, jobs=jobs,
+                                   max_steps=max_steps, indices=select_worlds(config.barn_worlds),
+                                   progress=False, torch_threads=torch_threads))
+    columns = list(config.families) + [OVERALL] + list(config.paper_worlds) + [BARN]
+    write_json(os.path.join(out, "generalization.json"), {"config": _describe(config, models), "metrics": metrics})
+    table = format_table(agents, metrics, columns)
     with open(os.path.join(out, "generalization.md"), "w") as handle:
         handle.write(table)
-    plot_success(agents, metrics, list(config.families) + [OVERALL] + list(config.paper_worlds),
-                 os.path.join(out, "success_per_family.png"))
+    plot_success(agents, metrics, columns, os.path.join(out, "success_per_family.png"))
     if progress:
         print(table, file=sys.stderr)
     return metrics
@@ -139,6 +158,17 @@ def suite_metrics(agents: Sequence[EvaluatedAgent], records: Sequence[EpisodeRec
     return out
 
 
+def add_barn(metrics: Dict[str, Dict[str, dict]], summary: Dict[str, Any]) -> None:
+    """Put each agent's BARN figures over all its runs (:func:`drl_nav.eval.suites.barn.run_barn`'s summary)
+    under ``barn``, with the keys of the suite's other columns (SPL: BARN's challenge score stands in)."""
+    for name, agent in summary["agents"].items():
+        runs = agent["all"]
+        metrics[name][BARN] = {"success_rate": runs["success_rate"], "collision_rate": runs["collision_rate"],
+                               "timeout_rate": runs["timeout_rate"], "n_episodes": runs["n_runs"],
+                               "n_worlds": runs["n_worlds"], "unreachable_rate": runs["unreachable_rate"],
+                               "score_challenge": runs["score_challenge"], "mean_time_s": runs["mean_time_s"]}
+
+
 def format_table(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, dict]], columns: List[str]) -> str:
     """Markdown: one row per agent and family / world: success, collision, timeout, SPL, episodes."""
     rows = []
@@ -147,9 +177,10 @@ def format_table(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, 
             m = metrics[agent.name].get(key)
             if m is None:
                 continue
+            quality = m["spl"] if "spl" in m else m["score_challenge"]
             rows.append([agent.label, key, _percent(m["success_rate"]), _percent(m["collision_rate"]),
-                         _percent(m["timeout_rate"]), "%.2f" % m["spl"], str(m["n_episodes"])])
-    header = ["agent", "family / world", "success", "collision", "timeout", "SPL", "episodes"]
+                         _percent(m["timeout_rate"]), "%.2f" % quality, str(m["n_episodes"])])
+    header = ["agent", "family / world", "success", "collision", "timeout", "SPL (BARN: score)", "episodes"]
     return markdown_table(header, rows) + "\n"
 
 
@@ -194,7 +225,9 @@ def plot_success(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, 
 def run_generalization_suite(options: SuiteOptions) -> Dict[str, Any]:
     """``evaluate --suite generalization``: ``runs`` sets the episodes per generated world (default 4), ``seed``
     the paper worlds' first reset seed (the generated worlds' episodes start at seed + 20000); ``extra`` may set
-    ``worlds_per_family``, ``families`` and ``paper_worlds``.  The DWA baseline joins unless ``baseline`` is off."""
+    ``worlds_per_family``, ``families``, ``paper_worlds`` and ``barn_worlds`` (or ``worlds``, from
+    ``--barn-worlds``; ``none``: no BARN); ``data`` is the BARN source.  The DWA baseline joins unless
+    ``baseline`` is off."""
     models = list(options.models) + (["dwa"] if options.baseline and "dwa" not in options.models else [])
     values: Dict[str, Any] = {"paper_seed": options.seed, "episode_seed": options.seed + 20_000}
     if options.runs is not None:
@@ -203,18 +236,24 @@ def run_generalization_suite(options: SuiteOptions) -> Dict[str, Any]:
         if key in options.extra:
             value = options.extra[key]
             values[key] = int(value) if key == "worlds_per_family" else tuple(value)
+    value = options.extra.get("barn_worlds", options.extra.get("worlds"))  # ``worlds``: evaluate --barn-worlds
+    if value is not None or "barn_worlds" in options.extra:
+        values["barn_worlds"] = None if value in (None, "none", "") else str(value)
+    if options.data is not None:
+        values["barn_source"] = options.data
     config = GeneralizationConfig(**values)
     return run_generalization(models, options.out, config, jobs=options.jobs, max_steps=options.max_steps,
                               progress=options.progress)
 
 
 register_suite("generalization", run_generalization_suite,
-               "generated worlds of every family (validation seeds, 100 episodes each) and test1-3")
+               "generated worlds of every family (validation seeds, 100 episodes each), test1-3 and the BARN worlds")
 
 
 def _describe(config: GeneralizationConfig, models: Sequence[str]) -> dict:
     return {"models": list(models), "families": list(config.families), "worlds_per_family": config.worlds_per_family,
             "episodes_per_world": config.episodes_per_world, "episode_seed": config.episode_seed,
             "paper_worlds": list(config.paper_worlds), "paper_seed": config.paper_seed,
+            "barn_worlds": config.barn_worlds, "barn_runs": config.barn_runs,
             "world_seeds": {f: [validation_world_seeds(f, config.worlds_per_family)[0],
                                 validation_world_seeds(f, config.worlds_per_family)[-1]] for f in config.families}}
