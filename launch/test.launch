@@ -12,6 +12,7 @@
   <arg name="robot" default="r1" doc="Namespace of the robot's topics (cmd_vel, nav_state, episode_result...): r1 gives /r1/cmd_vel."/>
   <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused), or dwa: the DWA baseline (no model)."/>
   <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
+  <arg name="dwa" default="{}" doc="agent:=dwa: YAML mapping of DWA settings (drl_nav.baselines.DWAConfig fields), e.g. {safety_margin: 0.15}; {} = the defaults."/>
   <arg name="episodes" default="10" doc="Episodes to run, then the launch ends; 0 = run until Ctrl-C."/>
   <arg name="mode" default="realtime" doc="realtime: the world ticks on a timer (watchable); lockstep: each command advances one control period (fast)."/>
   <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as the agent answers (lockstep: every control step is acted on)."/>
@@ -53,6 +54,7 @@
     <param name="agent" value="$(arg agent)"/>
     <param name="model" value="$(arg model)"/>
     <param name="episodes" value="$(arg episodes)"/>
+    <rosparam param="dwa" subst_value="true">$(arg dwa)</rosparam>
     <remap from="cmd_vel" to="$(arg robot)/cmd_vel"/>
     <remap from="nav_state" to="$(arg robot)/nav_state"/>
     <remap from="episode_result" to="$(arg robot)/episode_result"/>

@@ -306,8 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="laser dropout probability for every episode")
     ev.add_argument("--record-bags", action="store_true", help="write OUT/bags/<agent>/<world>/episode_XXX.bag")
     ev.add_argument("--ros", action="store_true",
-                    help="play the learned agents' episodes through the real nodes (a private roscore, test.launch "
-                         "in lockstep) instead of in-process; DWA still runs in-process")
+                    help="play every agent's episodes, DWA's too, through the real nodes (a private roscore, "
+                         "test.launch in lockstep) instead of in-process; no --record-bags then")
     ev.add_argument("--noise-sweep", type=non_negative_int, default=0, metavar="N",
                     help="also run the noise study with N episodes per setting")
     ev.add_argument("--jobs", type=non_negative_int, default=0, help=JOBS_HELP)

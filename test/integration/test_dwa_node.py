@@ -46,3 +46,14 @@ def test_agent_node_refuses_to_train_dwa(roscore, tmp_path):
     except subprocess.TimeoutExpired:
         raise AssertionError("train.launch agent:=dwa did not fail\n" + roscore.logs()) from None
     assert "~agent dwa runs in test mode only" in launch.output(), launch.output()[-3000:]
+
+
+def test_agent_node_refuses_an_unknown_dwa_setting(roscore):
+    launch = roscore.launch("test.launch", dict(world="test2", mode="lockstep", episodes=1, agent="dwa",
+                                                dwa="{safety_margn: 0.2}"))
+    try:
+        launch.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        raise AssertionError("test.launch with a bad ~dwa did not fail\n" + roscore.logs()) from None
+    assert "~dwa: unknown key 'safety_margn' (did you mean 'safety_margin'?)" in launch.output(), \
+        launch.output()[-3000:]

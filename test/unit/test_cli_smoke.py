@@ -128,3 +128,16 @@ def test_bag_episodes_limits_the_recorded_bags(tmp_path):
              max_steps=20, figures=False, print_table=False, progress=False)
     bags = sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*.bag"))
     assert bags == ["bags/dwa/test1/episode_000.bag"]
+
+
+def test_evaluate_refuses_bags_over_ros_before_starting_anything(tmp_path, capsys, monkeypatch):
+    """Every episode of ``--ros`` runs in the nodes (DWA's too), which write no bags here: one line, no output."""
+    from drl_nav import cli
+
+    monkeypatch.delenv(cli.DEBUG_ENV, raising=False)
+    with pytest.raises(SystemExit) as exited:
+        cli.main(["evaluate", "--model", "dwa", "--world", "test1", "--ros", "--record-bags",
+                  "--out", str(tmp_path / "e"), "--no-progress"])
+    assert exited.value.code == 1
+    assert "record_bags: evaluate --ros plays every episode through the nodes" in capsys.readouterr().err
+    assert not (tmp_path / "e").exists()

@@ -73,9 +73,9 @@ def evaluate(
     episodes per setting; ``max_steps`` overrides the worlds' step limits (for quick runs); torch runs
     on ``torch_threads`` threads (small networks are fastest on one), with denormals kept (not flushed), in
     this process and every worker, so that the records do not depend on ``jobs`` or on what the process ran
-    before; ``ros`` plays the learned agents' episodes through the real nodes (:mod:`drl_nav.ros.ros_eval`;
-    DWA has no node and runs in-process); ``bag_episodes`` records bags of the first that many episodes of
-    each agent and world only (None: all of them).
+    before; ``ros`` plays every agent's episodes, the DWA baseline's too (agent_node ``~agent dwa``, given
+    ``dwa_config``), through the real nodes (:mod:`drl_nav.ros.ros_eval`; no bags then); ``bag_episodes``
+    records bags of the first that many episodes of each agent and world only (None: all of them).
 
     Writes ``metrics.json`` ({agent: {world: {...}}}), ``metrics.csv``, ``episodes.csv``,
     ``trajectories.json``, ``run.json`` (the settings), the figures and ``report.md`` into ``out``,
@@ -83,6 +83,9 @@ def evaluate(
     """
     protocol = protocol or ProtocolConfig()
     _check_arguments(seed, episodes, noise_std, dropout, bag_episodes)
+    if ros and record_bags:
+        raise ConfigError("record_bags: evaluate --ros plays every episode through the nodes, which write no bags "
+                          "here; record them with test.launch record:=true, or leave out --ros")
     specs = list(models) + ([DWA_SPEC] if baseline and DWA_SPEC not in models else [])
     if not specs:
         raise ConfigError("nothing to evaluate: give at least one model (or 'dwa')")
@@ -96,9 +99,9 @@ def evaluate(
     player = EpisodePlayer(agents, max_steps, loaded)
     bag_dir = out if record_bags else None
     plans = {name: episode_plan(world, episodes, seed, noise_std, dropout, protocol) for name, world in loaded.items()}
-    # Every (world, agent) plan; over ROS the learned agents' plans run in the session below instead.
+    # Every (world, agent) plan; over ROS they all run in the session below instead.
     groups = [(name, index) for name in loaded for index in range(len(agents))]
-    in_process = [(name, index) for name, index in groups if not (ros and agents[index].kind != DWA_SPEC)]
+    in_process = [] if ros else groups
     played = dict(zip(in_process, play_plans([(index, loaded[name].path, plans[name]) for name, index in in_process],
                                              player, specs, jobs, dwa_config, torch_threads, bag_dir,
                                              bag_episodes=bag_episodes)))

@@ -51,6 +51,9 @@ class AgentNodeConfig:
     off in simulation, where a lockstep world would take one more step)."""
     env: Dict[str, Any] = field(default_factory=dict)
     """drl_nav.env.EnvConfig overrides; must match the gazebo_env node's (v_max, omega_max)."""
+    dwa: Dict[str, Any] = field(default_factory=dict)
+    """``~agent dwa``: drl_nav.baselines.DWAConfig overrides (``evaluate --ros`` passes the evaluation's); an
+    unknown key or a bad value is an error whatever the agent."""
     seed: int = 0
     """Train mode: seed of the networks, exploration and replay sampling."""
     epochs: int = 10
@@ -160,7 +163,8 @@ def main() -> None:
       agent_ready (std_msgs/String, latched): the policy is loaded and every topic connected.
     Params: ~mode (test|train, "test"), ~agent (str, "gru_attention_td3"), ~model (checkpoint .pt or
       model dir, test mode), ~episodes (int: end the launch after this many; 0 = never), ~max_speed (m/s, 1.0),
-      ~env (dict of EnvConfig overrides); robot_limits (parent namespace, see drl_nav.ros.shared_limits):
+      ~env (dict of EnvConfig overrides), ~dwa (dict of DWAConfig overrides, ~agent dwa; {} = the defaults);
+      robot_limits (parent namespace, see drl_nav.ros.shared_limits):
       v_max and omega_max shared with world_node and gazebo_env (a different ~env/v_max is an error).
     """
     rospy.init_node("agent_node")
@@ -169,6 +173,7 @@ def main() -> None:
         env = apply_limits(read_robot_limits(), config.env, {"v_max": "v_max", "omega_max": "omega_max"},
                            rospy.get_name(), prefix="env/")
         env_config = build_config(EnvConfig, env, source="%s ~env" % rospy.get_name())
+        dwa_config = build_config(DWAConfig, config.dwa, source="%s ~dwa" % rospy.get_name())
         if config.mode == "train" and config.agent == BASELINE:
             raise ConfigError("~agent dwa runs in test mode only (it does not learn)")
         if config.mode == "train":
@@ -177,7 +182,8 @@ def main() -> None:
             run_training_node(config, env_config)
             return
         if config.agent == BASELINE:
-            policy, checkpoint = ScanFedPolicy(DWAPolicy(DWAConfig(), env_config)), "the DWA baseline"
+            policy = ScanFedPolicy(DWAPolicy(dwa_config, env_config))
+            checkpoint = "the DWA baseline" + (" (~dwa %s)" % config.dwa if config.dwa else "")
         else:
             if not config.model:
                 raise ConfigError("~model is required in test mode (a checkpoint .pt or a model directory)")

@@ -2,10 +2,12 @@
 
 One private roscore serves the whole evaluation.  For each agent, world and sensor-noise setting,
 ``test.launch`` runs the world node (lockstep), gazebo_env (resetting with the plan's seeds) and the
-agent node (the checkpoint, test mode); this process listens to ``r1/nav_state``, ``odom`` and
-``r1/episode_result`` and turns each finished episode into the same :class:`EpisodeRecord` as the
-in-process runner.  Metrics that need the map (the shortest path, the clearance) use the episode
-that the same seed draws in-process: start, goal and boxes are the same by construction.
+agent node in test mode: a learned agent's checkpoint, or the DWA baseline (``agent:=dwa``, no model, the
+evaluation's :class:`~drl_nav.baselines.dwa.DWAConfig` as ``~dwa``); this process listens to
+``r1/nav_state``, ``odom`` and ``r1/episode_result`` and turns each finished episode into the same
+:class:`EpisodeRecord` as the in-process runner.  Metrics that need the map (the shortest path, the
+clearance) use the episode that the same seed draws in-process: start, goal and boxes are the same by
+construction.
 """
 from __future__ import annotations
 
@@ -16,9 +18,12 @@ from collections import defaultdict
 from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
+import yaml
 
+from ..baselines.dwa import DWAConfig
 from ..checkpoint_paths import resolve_checkpoint
-from ..config import UserError
+from ..config import UserError, config_to_dict
+from ..eval.episodes.policies import DWA_SPEC
 from ..eval.episodes.protocol import EpisodeSpec
 from ..eval.episodes.records import EpisodeRecord
 from ..eval.episodes.runner import WorldEnvs
@@ -45,6 +50,22 @@ def launch_errors(log: str) -> str:
         if line.startswith(("[FATAL]", "[ERROR]")) or "process has died" in line:
             lines.append(line)
     return (": " + "; ".join(lines)) if lines else ""
+
+
+def dwa_argument(config: DWAConfig) -> str:
+    """test.launch's ``dwa`` argument for ``config``: a YAML flow mapping of the fields that differ from the
+    defaults (``{}`` for the defaults), which agent_node reads back into a DWAConfig (``~dwa``)."""
+    defaults = config_to_dict(DWAConfig())
+    changed = {key: value for key, value in config_to_dict(config).items() if value != defaults[key]}
+    return yaml.safe_dump(changed, default_flow_style=True, width=float("inf")).strip()
+
+
+def agent_arguments(agent: Any) -> Dict[str, object]:
+    """test.launch's arguments that choose ``agent``: DWA with its settings, or a learned agent's checkpoint
+    (absolute: the nodes run in ROS_HOME, not here)."""
+    if agent.kind == DWA_SPEC:
+        return {"agent": DWA_SPEC, "dwa": dwa_argument(agent.policy.config)}
+    return {"agent": agent.kind, "model": os.path.abspath(resolve_checkpoint(agent.model))}
 
 
 class RosEvaluation:
@@ -91,7 +112,7 @@ class RosEvaluation:
             self._results.append(msg)
 
     def run(self, envs: WorldEnvs, agent: Any, plan: Sequence[EpisodeSpec]) -> List[EpisodeRecord]:
-        """Play ``plan`` for ``agent`` (a learned policy) in ``envs.world`` through the nodes."""
+        """Play ``plan`` for ``agent`` (a learned policy or the DWA baseline) in ``envs.world`` through the nodes."""
         records: List[EpisodeRecord] = []
         groups: Dict[Tuple[float, float], List[EpisodeSpec]] = {}
         for spec in plan:
@@ -99,13 +120,12 @@ class RosEvaluation:
         for (noise_std, dropout), specs in groups.items():
             self._reset_buffers()
             # The nodes run in ROS_HOME, not here: every path they get is absolute.
-            launch = self.master.launch("test.launch", {
-                "world": os.path.abspath(envs.world.path), "agent": agent.kind, "robot": ROBOT,
-                "model": os.path.abspath(resolve_checkpoint(agent.model)),
+            launch = self.master.launch("test.launch", dict(agent_arguments(agent), **{
+                "world": os.path.abspath(envs.world.path), "robot": ROBOT,
                 "episodes": len(specs), "mode": "lockstep", "noise_std": noise_std, "dropout": dropout,
                 "episode_seeds": "[%s]" % ",".join(str(s.seed) for s in specs),
                 "max_steps": envs.max_steps or 0,
-            })
+            }))
             deadline = time.time() + EPISODE_TIMEOUT_S * len(specs)
             while True:
                 with self._lock:
