@@ -71,3 +71,27 @@ def test_in_process_player_needs_no_workers():
     plan = episode_plan(world, 2)
     records = play_tasks(split_plan(0, world.path, plan, 1), EpisodePlayer(agents, 30), ["dwa"], jobs=1)
     assert [r.index for r in records[0]] == [0, 1]
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_each_plan_is_reported_once_with_its_records_as_it_finishes(jobs):
+    from drl_nav.eval.episodes.parallel import play_plans
+
+    world = World.load("test1")
+    agents = load_agents(["dwa"])
+    player = EpisodePlayer(agents, max_steps=20, worlds={world.name: world})
+    plans = [(0, world.path, episode_plan(world, n, seed=7)) for n in (3, 1, 5)]
+    heard = []
+    played = play_plans(plans, player, ["dwa"], jobs=jobs, on_plan_done=lambda i, rs: heard.append((i, rs)))
+    assert sorted(i for i, _ in heard) == [0, 1, 2]
+    assert {i: [r.index for r in rs] for i, rs in heard} == {i: [r.index for r in rs] for i, rs in enumerate(played)}
+    assert [len(rs) for rs in played] == [3, 1, 5]
+
+
+def test_evaluate_prints_a_line_per_agent_and_world_as_each_is_played(tmp_path, capsys):
+    evaluate(["dwa"], "test1,test2", episodes=2, out=str(tmp_path), max_steps=10, figures=False, print_table=False,
+             noise_sweep_episodes=1, jobs=1)
+    err = capsys.readouterr().err.splitlines()
+    assert [line.split(":")[1].strip() for line in err if line.startswith("evaluate:")] == [
+        "[1/2] DWA in test1", "[2/2] DWA in test2"]
+    assert sum(line.startswith("noise sweep: DWA:") for line in err) == 1

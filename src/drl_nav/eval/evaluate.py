@@ -11,7 +11,8 @@ import math
 import numbers
 import os
 import sys
-from typing import Any, Dict, List, Optional, Sequence, Union
+import time
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 from ..baselines.dwa import DWAConfig
 from ..config import ConfigError, config_to_dict
@@ -102,9 +103,10 @@ def evaluate(
     # Every (world, agent) plan; over ROS they all run in the session below instead.
     groups = [(name, index) for name in loaded for index in range(len(agents))]
     in_process = [] if ros else groups
+    report = PlanProgress(groups, agents, progress)
     played = dict(zip(in_process, play_plans([(index, loaded[name].path, plans[name]) for name, index in in_process],
                                              player, specs, jobs, dwa_config, torch_threads, bag_dir,
-                                             bag_episodes=bag_episodes)))
+                                             bag_episodes=bag_episodes, on_plan_done=report.plan_done)))
     records: List[EpisodeRecord] = []
     session = None
     if ros:
@@ -112,16 +114,13 @@ def evaluate(
 
         session = RosEvaluation().__enter__()
     try:
-        for name, index in groups:
-            agent = agents[index]
+        for position, (name, index) in enumerate(groups):
             if (name, index) in played:
                 done = played[(name, index)]
             else:
-                done = session.run(player.envs(loaded[name].path), agent, plans[name])
+                done = session.run(player.envs(loaded[name].path), agents[index], plans[name])
+                report.plan_done(position, done)
             records += done
-            if progress:
-                print("evaluate: %s in %s: %d/%d reached the goal"
-                      % (agent.label, name, sum(r.success for r in done), len(done)), file=sys.stderr)
     finally:
         if session is not None:
             session.__exit__(None, None, None)
@@ -176,6 +175,24 @@ def _check_arguments(seed: int, episodes: Optional[int], noise_std: Optional[flo
         raise ConfigError("noise_std: expected a finite number >= 0 (m), got %r" % (noise_std,))
     if dropout is not None and not 0.0 <= dropout <= 1.0:
         raise ConfigError("dropout: expected a probability in [0, 1], got %r" % (dropout,))
+
+
+class PlanProgress:
+    """One stderr line per (world, agent) plan as soon as it is played: how many plans are done, the agent,
+    the world, its successes, and the wall time since the evaluation started (silent unless ``enabled``)."""
+
+    def __init__(self, groups: Sequence[Tuple[str, int]], agents: Sequence[EvaluatedAgent], enabled: bool) -> None:
+        self.groups, self.agents, self.enabled = list(groups), list(agents), enabled
+        self.done = 0
+        self.start = time.monotonic()
+
+    def plan_done(self, position: int, records: Sequence[EpisodeRecord]) -> None:
+        self.done += 1
+        if self.enabled:
+            name, index = self.groups[position]
+            print("evaluate: [%d/%d] %s in %s: %d/%d reached the goal (%.0f s)"
+                  % (self.done, len(self.groups), self.agents[index].label, name, sum(r.success for r in records),
+                     len(records), time.monotonic() - self.start), file=sys.stderr, flush=True)
 
 
 def _run_description(agents: Sequence[EvaluatedAgent], worlds: Dict[str, World], models: Sequence[str],

@@ -14,7 +14,7 @@ import math
 import multiprocessing
 import os
 from dataclasses import dataclass
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from ...baselines.dwa import DWAConfig
 from ...sim.world import World
@@ -95,30 +95,44 @@ def split_plan(agent: int, world: str, plan: Sequence[EpisodeSpec], jobs: int,
     return [EpisodeTask(agent, world, tuple(plan[i:i + size]), bag_dir) for i in range(0, len(plan), size)]
 
 
+TaskDone = Callable[[int, List[EpisodeRecord]], None]
+"""Called with a task's (or plan's) index and its records as soon as it has been played."""
+PlanDone = TaskDone
+
+
 def play_tasks(tasks: Sequence[EpisodeTask], player: EpisodePlayer, models: Sequence[str], jobs: int = 1,
-               dwa_config: Optional[DWAConfig] = None, torch_threads: Optional[int] = 1) -> List[List[EpisodeRecord]]:
+               dwa_config: Optional[DWAConfig] = None, torch_threads: Optional[int] = 1,
+               on_task_done: Optional[TaskDone] = None) -> List[List[EpisodeRecord]]:
     """The records of every task, in task order: in this process (``jobs`` 1, with ``player``'s agents) or
     on ``jobs`` worker processes, each of which loads ``models`` (the same arguments ``player``'s agents
-    were loaded from, so names match)."""
-    if jobs <= 1 or len(tasks) <= 1:
-        return [player.play(task) for task in tasks]
+    were loaded from, so names match).  ``on_task_done`` hears of each task as it finishes (in any order)."""
     results: List[Any] = [None] * len(tasks)
+    if jobs <= 1 or len(tasks) <= 1:
+        for index, task in enumerate(tasks):
+            results[index] = player.play(task)
+            if on_task_done is not None:
+                on_task_done(index, results[index])
+        return results
     context = multiprocessing.get_context("spawn")
     with context.Pool(min(jobs, len(tasks)), initializer=_start_worker,
                       initargs=(list(models), dwa_config, player.max_steps, torch_threads,
                                 player.env_overrides)) as pool:
         for index, records in pool.imap_unordered(_play_in_worker, list(enumerate(tasks))):
             results[index] = records
+            if on_task_done is not None:
+                on_task_done(index, records)
     return results
 
 
 def play_plans(plans: Sequence[Tuple[int, str, Sequence[EpisodeSpec]]], player: EpisodePlayer,
                models: Sequence[str], jobs: int = 1, dwa_config: Optional[DWAConfig] = None,
                torch_threads: Optional[int] = 1, bag_dir: Optional[str] = None,
-               bag_episodes: Optional[int] = None) -> List[List[EpisodeRecord]]:
+               bag_episodes: Optional[int] = None,
+               on_plan_done: Optional[PlanDone] = None) -> List[List[EpisodeRecord]]:
     """The records of each (agent index, world path, plan), in plan order: every plan is cut into chunks
     (:func:`split_plan`) and all chunks are played together (:func:`play_tasks`).  With ``bag_dir``, the first
-    ``bag_episodes`` episodes of each plan (None: all) record a bag."""
+    ``bag_episodes`` episodes of each plan (None: all) record a bag.  ``on_plan_done`` hears of each plan, with
+    its records in plan order, as soon as its last chunk is played (for progress lines)."""
     tasks: List[EpisodeTask] = []
     spans = []
     for agent, world, plan in plans:
@@ -127,8 +141,23 @@ def play_plans(plans: Sequence[Tuple[int, str, Sequence[EpisodeSpec]]], player: 
             split_plan(agent, world, plan[bagged:], jobs, None) if bagged < len(plan) else [])
         spans.append(range(len(tasks), len(tasks) + len(chunks)))
         tasks += chunks
+    task_done = None
+    if on_plan_done is not None:
+        plan_of = {task: plan for plan, span in enumerate(spans) for task in span}
+        left = [len(span) for span in spans]
+        chunks_played: Dict[int, List[EpisodeRecord]] = {}
+        for plan, span in enumerate(spans):
+            if not span:
+                on_plan_done(plan, [])
+
+        def task_done(index: int, records: List[EpisodeRecord]) -> None:
+            plan = plan_of[index]
+            chunks_played[index] = records
+            left[plan] -= 1
+            if left[plan] == 0:
+                on_plan_done(plan, [r for i in spans[plan] for r in chunks_played.pop(i)])
     try:
-        played = play_tasks(tasks, player, models, jobs, dwa_config, torch_threads)
+        played = play_tasks(tasks, player, models, jobs, dwa_config, torch_threads, task_done)
     except BaseException:
         if bag_dir is not None:
             remove_active_bags(bag_dir)  # a worker stopped mid-episode (Ctrl-C, then the pool's SIGTERM)

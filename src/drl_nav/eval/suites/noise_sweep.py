@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from typing import Any, Dict, List, Optional, Sequence
 
 from ...baselines.dwa import DWAConfig
@@ -10,6 +11,7 @@ from ...sim.world import World
 from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
 from ..episodes.policies import EvaluatedAgent, load_agents
 from ..episodes.protocol import DEFAULT_EVAL_SEED, episode_plan
+from ..episodes.records import EpisodeRecord
 from ..metrics.aggregate import summarise
 from ..outputs.charts import plot_noise_robustness
 from ..outputs.report import write_json, write_report
@@ -40,7 +42,18 @@ def sweep_agents(agents: Sequence[EvaluatedAgent], world: World, episodes: int =
             for index, agent in enumerate(agents):
                 settings.append((agent, sigma, dropout))
                 plans.append((index, world.path, plan))
-    played = play_plans(plans, player, models or [], jobs, dwa_config, torch_threads)
+    left = {a.name: sum(1 for s in settings if s[0] is a) for a in agents}
+    start = time.monotonic()
+
+    def plan_done(position: int, records: List[EpisodeRecord]) -> None:
+        agent = settings[position][0]
+        left[agent.name] -= 1
+        if progress and left[agent.name] == 0:
+            print("noise sweep: %s: %d settings x %d episodes done (%.0f s)" % (
+                agent.label, len(noise_levels) * len(dropouts), episodes, time.monotonic() - start),
+                file=sys.stderr, flush=True)
+
+    played = play_plans(plans, player, models or [], jobs, dwa_config, torch_threads, on_plan_done=plan_done)
     results: Dict[str, List[Dict[str, Any]]] = {a.name: [] for a in agents}
     for (agent, sigma, dropout), records in zip(settings, played):
         summary = summarise(records)
@@ -48,9 +61,6 @@ def sweep_agents(agents: Sequence[EvaluatedAgent], world: World, episodes: int =
             "noise_std": float(sigma), "dropout": float(dropout), "n_episodes": summary["n_episodes"],
             "success_rate": summary["success_rate"], "collision_rate": summary["collision_rate"],
             "timeout_rate": summary["timeout_rate"], "mean_return": summary["mean_return"]})
-        if progress:
-            print("noise sweep %s sigma=%g dropout=%g: success %.0f %%" % (
-                agent.name, sigma, dropout, 100 * summary["success_rate"]), file=sys.stderr)
     return results
 
 
