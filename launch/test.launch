@@ -4,7 +4,8 @@
      until the agent has loaded its policy (r1/agent_ready). After `episodes` episodes the agent node ends
      the launch, as Ctrl-C would (a "finished" line, exit status 0); `python -m drl_nav.ros.run_launch
      test.launch ...` exits non-zero when a node fails. gazebo_env prints one line per episode ("gazebo_env: episode 3: goal after 212 steps,
-     return ..."); every finished episode is also a drl_nav/EpisodeResult on r1/episode_result.
+     return ..."), verbose:=false makes the per-episode lines DEBUG; every finished episode is also a
+     drl_nav/EpisodeResult on r1/episode_result.
      Relative names throughout: include it inside <group ns="..."> to run several side by side
      (docs/ros_usage.md says what else they must not share: /clock, /tf). -->
 <launch>
@@ -22,6 +23,7 @@
   <arg name="noise_std" default="0.0" doc="Laser range noise standard deviation, m."/>
   <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>
   <arg name="rviz" default="false" doc="Open rviz with the drl_nav display config (map, scan, robot, path, goal, v and omega)."/>
+  <arg name="verbose" default="true" doc="true: each episode's lines at INFO (world_node's reset, gazebo_env's start and end, agent_node's end); false: at DEBUG."/>
   <arg name="record" default="false" doc="Record the run with rosbag record into bag_dir."/>
   <arg name="v_max" default="" doc="Largest forward speed, m/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
@@ -42,6 +44,7 @@
     <arg name="required" value="true"/>
     <arg name="wait_for_agent" value="true"/>
     <arg name="robot" value="$(arg robot)"/>
+    <arg name="verbose" value="$(arg verbose)"/>
     <arg name="v_max" value="$(arg v_max)"/>
     <arg name="omega_max" value="$(arg omega_max)"/>
     <arg name="control_period" value="$(arg control_period)"/>
@@ -54,6 +57,7 @@
     <param name="agent" value="$(arg agent)"/>
     <param name="model" value="$(arg model)"/>
     <param name="episodes" value="$(arg episodes)"/>
+    <param name="log_episodes" value="$(arg verbose)"/>
     <rosparam param="dwa" subst_value="true">$(arg dwa)</rosparam>
     <remap from="cmd_vel" to="$(arg robot)/cmd_vel"/>
     <remap from="nav_state" to="$(arg robot)/nav_state"/>

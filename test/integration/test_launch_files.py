@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ElementTree
@@ -22,6 +23,8 @@ PROBE = str(REPO_ROOT / "test" / "integration" / "probes" / "launch_probe.py")
 LAUNCH_FILES = sorted(path.name for path in LAUNCH_DIR.glob("*.launch"))
 #: Each node's private parameters come from this file of config/.
 NODE_CONFIG = {"world_node": "world.yaml", "gazebo_env": "env.yaml", "agent_node": "agent.yaml"}
+#: An episode's line at INFO (world_node's start-up placement, "reset 1 (start-up) in", is not one).
+EPISODE_LINE = re.compile(r"\[INFO\] [^\n]*(gazebo_env: episode \d+|world_node: reset \d+ in|agent_node: episode \d+)")
 
 
 @pytest.fixture(scope="module")
@@ -75,6 +78,13 @@ def test_train_launch_passes_agent_seed_epochs_and_out_to_a_train_mode_agent():
     assert "/agent_node/epochs" not in dump_params("train.launch")  # default: the training config's
 
 
+def test_test_launch_verbose_sets_every_nodes_log_episodes():
+    for args, expected in (((), True), (("verbose:=false",), False)):
+        params = dump_params("test.launch", *args)
+        for node in ("world_node", "gazebo_env", "agent_node"):
+            assert params["/%s/log_episodes" % node] is expected, (args, node)
+
+
 def test_scan_rate_in_realtime_mode(roscore, tmp_path):
     """rostest's hztest on scan: 30 Hz of wall time (the sim rate) at real_time_factor 1."""
     # rostest runs .test files of a package: a throwaway one, on ROS_PACKAGE_PATH for this call only.
@@ -120,6 +130,7 @@ def test_test_launch_runs_its_episodes_records_them_and_ends(roscore, tmp_path, 
     lines = [line for line in log.splitlines() if "gazebo_env: episode" in line and "after" in line]
     assert len(lines) == 2, log[-4000:]
     assert "gazebo_env: episode 1: timeout after 30 steps, return" in lines[0]  # one readable line each
+    assert re.search(r"\[INFO\] [^\n]*agent_node: episode 2 ended: timeout after 30 steps", log), log[-4000:]
     assert "Traceback" not in log
     # A normal end reads as one: a "finished" line, then roslaunch's own shutdown, as after Ctrl-C.
     assert "REQUIRED process" not in log and "agent_node: finished: 2 episodes done" in log, log[-3000:]
@@ -133,6 +144,18 @@ def test_test_launch_runs_its_episodes_records_them_and_ends(roscore, tmp_path, 
     for topic in ("/scan", "/odom", "/r1/cmd_vel", "/tf", "/tf_static", "/r1/nav_state", "/goal", "/map", "/clock"):
         assert counts.get(topic, 0) > 0, (topic, counts)
     assert counts["/r1/episode_result"] == 2
+
+
+def test_test_launch_verbose_false_logs_no_episode_at_info(roscore, gru_att_model):
+    launch = roscore.launch("test.launch", dict(world="test2", mode="lockstep", max_steps=20, episodes=2,
+                                                model=gru_att_model, verbose=False))
+    try:
+        assert launch.wait(timeout=90) == 0, launch.output()[-4000:]
+    except subprocess.TimeoutExpired:
+        raise AssertionError("test.launch verbose:=false did not end after its 2 episodes\n" + roscore.logs()) from None
+    log = launch.output()
+    assert "agent_node: finished: 2 episodes done" in log, log[-4000:]
+    assert not EPISODE_LINE.search(log), EPISODE_LINE.search(log).group(0)
 
 
 SIDE_BY_SIDE = """<launch>

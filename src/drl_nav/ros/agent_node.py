@@ -44,6 +44,9 @@ class AgentNodeConfig:
     model's name (see :mod:`drl_nav.checkpoint_paths`), test mode; unused by ``~agent dwa``."""
     episodes: int = 0
     """End the launch (as Ctrl-C would; only this node under rosrun) after this many episodes; 0 = never."""
+    log_episodes: bool = True
+    """Test mode: log each finished episode at INFO; false: at DEBUG, as world_node's and gazebo_env's
+    ``~log_episodes`` (test.launch's ``verbose`` sets all three)."""
     max_speed: float = 1.0
     """Safety cap on the commanded linear speed, m/s (below the env's v_max on a real robot)."""
     stop_at_episode_end: bool = False
@@ -121,7 +124,8 @@ class AgentNode:
 
     def _on_result(self, msg) -> None:
         self._episodes_done += 1
-        rospy.loginfo("agent_node: episode %d ended: %s after %d steps" % (msg.episode, msg.outcome, msg.steps))
+        log = rospy.loginfo if self.config.log_episodes else rospy.logdebug
+        log("agent_node: episode %d ended: %s after %d steps" % (msg.episode, msg.outcome, msg.steps))
         if self.config.episodes and self._episodes_done == self.config.episodes:
             self.cmd_pub.publish(Twist())
             end_launch("agent_node", "%d episodes done" % self._episodes_done)
@@ -162,7 +166,8 @@ def main() -> None:
       angular.z = a1 rad/s; attention (std_msgs/Float32MultiArray): GRU-Att's weights over the history;
       agent_ready (std_msgs/String, latched): the policy is loaded and every topic connected.
     Params: ~mode (test|train, "test"), ~agent (str, "gru_attention_td3"), ~model (checkpoint .pt or
-      model dir, test mode), ~episodes (int: end the launch after this many; 0 = never), ~max_speed (m/s, 1.0),
+      model dir, test mode), ~episodes (int: end the launch after this many; 0 = never), ~log_episodes (bool,
+      true: each finished episode at INFO; false: at DEBUG), ~max_speed (m/s, 1.0),
       ~env (dict of EnvConfig overrides), ~dwa (dict of DWAConfig overrides, ~agent dwa; {} = the defaults);
       robot_limits (parent namespace, see drl_nav.ros.shared_limits):
       v_max and omega_max shared with world_node and gazebo_env (a different ~env/v_max is an error).
