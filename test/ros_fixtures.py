@@ -17,13 +17,14 @@ to stop its nodes, then kills what is left.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import socket
 import subprocess
 import time
 from pathlib import Path
-from typing import Dict, List, Mapping, Optional, Sequence, Union
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import yaml
 
@@ -37,6 +38,8 @@ MASTER_START_TIMEOUT = 30.0
 STOP_TIMEOUT = 20.0
 
 Args = Union[None, Mapping[str, object], Sequence[str]]
+#: A line of rosmaster's master.log on a topic registration: ``+PUB [/r1/cmd_vel] /agent_node http://...``.
+REGISTRATION = re.compile(r"\+(PUB|SUB) \[(\S+)\] (\S+) ")
 
 
 def find_free_port() -> int:
@@ -284,6 +287,15 @@ class RosCore:
         if result.returncode != 0:
             raise AssertionError("rostopic echo %s failed:\n%s%s" % (topic, result.stdout, result.stderr))
         return yaml.safe_load(result.stdout.split("\n---", 1)[0])
+
+    def topic_registrations(self) -> List[Tuple[str, str, str]]:
+        """Every topic registration the master has seen so far, ``("PUB" | "SUB", topic, node)``, in order.
+
+        Read from the master's own log (``master.log``), so it includes nodes that have exited since: it tells
+        which names a short run used after the run has ended, which a look at the live graph cannot.
+        """
+        master_log = self.log_dir / str(self.master.getParam("/run_id")) / "master.log"
+        return [match.groups() for match in REGISTRATION.finditer(master_log.read_text(errors="replace"))]
 
     def call_service(self, service: str, request: Optional[Mapping[str, object]] = None,
                      timeout: float = 30.0) -> dict:

@@ -73,9 +73,21 @@ TRAIN_IN_NAMESPACE = """<launch>
 """
 
 
+#: The nodes of one train.launch stack.
+STACK = ("world_node", "gazebo_env", "agent_node")
+#: (publisher, subscriber, topic) pairs of one stack that must meet inside its namespace.
+STACK_LINKS = (("agent_node", "world_node", "r1/cmd_vel"), ("gazebo_env", "agent_node", "r1/nav_state"),
+               ("agent_node", "gazebo_env", "r1/agent_ready"), ("world_node", "gazebo_env", "scan"),
+               ("world_node", "agent_node", "clock"))
+
+
 @pytest.mark.slow
 def test_two_robots_train_side_by_side_on_one_master(roscore, tmp_path):
-    """Two train.launch stacks under /run_a and /run_b, each its own roslaunch: each trains and ends by itself."""
+    """Two train.launch stacks under /run_a and /run_b, each its own roslaunch: each trains and ends by itself,
+    and every name a node of one stack used lies in its own namespace.
+
+    Checked on what the runs leave behind, not on the live graph: such a short run may end before a test could
+    look at its topics. The master's log keeps every registration of nodes that have exited since."""
     import csv
 
     launches = {}
@@ -83,10 +95,6 @@ def test_two_robots_train_side_by_side_on_one_master(roscore, tmp_path):
         wrapper = tmp_path / ("%s.launch" % ns)
         wrapper.write_text(TRAIN_IN_NAMESPACE.format(ns=ns, seed=seed, out=tmp_path / ns))
         launches[ns] = roscore.launch(str(wrapper), name=ns)
-    for ns in launches:
-        roscore.wait_for_topic("/%s/r1/cmd_vel" % ns, timeout=120)
-    topics = dict(roscore.master.getPublishedTopics(""))
-    assert not [t for t in topics if t.startswith(("/r1/", "/scan", "/clock"))], sorted(topics)
     for ns, launch in launches.items():
         try:
             assert launch.wait(timeout=300) == 0, launch.output()[-3000:]
@@ -96,3 +104,14 @@ def test_two_robots_train_side_by_side_on_one_master(roscore, tmp_path):
         rows = list(csv.DictReader(open(tmp_path / ns / "log.csv")))
         assert len(rows) == 1 and int(rows[0]["env_steps"]) >= 300, rows
         assert (tmp_path / ns / "checkpoints" / "best.pt").is_file()
+    registrations = roscore.topic_registrations()
+    nodes = {node for _, _, node in registrations} - {"/rosout"}
+    assert nodes == {"/%s/%s" % (ns, node) for ns in launches for node in STACK}, sorted(nodes)
+    for ns in launches:
+        used = {(kind, topic, node) for kind, topic, node in registrations if node.startswith("/%s/" % ns)}
+        stray = sorted(item for item in used if not item[1].startswith("/%s/" % ns) and item[1] != "/rosout")
+        assert not stray, stray  # e.g. a /r1/cmd_vel, /scan or /clock shared by both stacks
+        for publisher, subscriber, topic in STACK_LINKS:
+            name = "/%s/%s" % (ns, topic)
+            assert ("PUB", name, "/%s/%s" % (ns, publisher)) in used, (name, publisher, sorted(used))
+            assert ("SUB", name, "/%s/%s" % (ns, subscriber)) in used, (name, subscriber, sorted(used))
