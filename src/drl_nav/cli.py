@@ -109,6 +109,7 @@ def cmd_bench_ros(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    from .agents.runlog import training_summary
     from .training import train_from_cli
 
     result = train_from_cli(
@@ -116,10 +117,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         out=args.out, resume=args.resume, config_path=args.config, progress=not args.no_progress,
         overwrite=args.overwrite,
     )
-    last = result.rows[-1] if result.rows else {}
-    print("trained %s in %s: %d epochs, final R_epoch %.1f, success %.0f %%, wall %.0f s" % (
-        args.agent, args.out, len(result.rows), last.get("R_epoch", float("nan")),
-        100 * last.get("success_rate", float("nan")), last.get("wall_time_s", float("nan"))))
+    print(training_summary(args.agent, args.out, result.rows))  # the words agent_node's "finished" line has
     return 0
 
 

@@ -27,8 +27,10 @@ def test_train_then_resume_then_evaluate(tmp_path):
     out = tmp_path / "run"
     run("train", "--agent", "gru_attention_td3", "--epochs", 1, "--epoch-steps", 200, "--out", out,
         "--config", recipe, "--no-progress")
-    run("train", "--agent", "gru_attention_td3", "--epochs", 2, "--epoch-steps", 200, "--out", out,
-        "--config", recipe, "--no-progress", "--resume")
+    text = run("train", "--agent", "gru_attention_td3", "--epochs", 2, "--epoch-steps", 200, "--out", out,
+               "--config", recipe, "--no-progress", "--resume")
+    # The last line is training_summary's, in the words of train.launch's "agent_node: finished: ..." line.
+    assert text.splitlines()[-1].startswith("trained gru_attention_td3 in %s: 2 epochs, final R_epoch " % out), text
     rows = list(csv.DictReader(open(out / "log.csv")))
     assert [int(r["epoch"]) for r in rows] == [1, 2] and int(rows[-1]["env_steps"]) == 400
     assert (out / "checkpoints" / "best.pt").is_file() and "commit" in (out / "config.yaml").read_text()
