@@ -189,7 +189,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print("\n== 2. The paper's test protocol: %s and the DWA baseline ==" % (
         ", ".join(os.path.basename(m) for m in models) or "no shipped models yet"))
     evaluate(models + ["dwa"], worlds="test1,test2,test3", record_bags=args.bags != 0, out=os.path.join(out, "eval"),
-             progress=False, noise_sweep_episodes=args.noise_sweep, jobs=args.jobs,
+             progress=True, noise_sweep_episodes=args.noise_sweep, jobs=args.jobs,
              bag_episodes=None if args.bags < 0 else args.bags)
     bags = [os.path.join(d, f) for d, _, files in os.walk(out) for f in files if f.endswith(".bag")]
     size = sum(os.path.getsize(b) for b in bags) + sum(
