@@ -19,6 +19,12 @@ SYSTEM_PYTHON := /usr/bin/python3
 VENV := .venv
 VENV_PYTHON := $(CURDIR)/$(VENV)/bin/python3
 REQUIREMENTS_STAMP := $(VENV)/.requirements-installed
+# Stock Noetic's Python: test/unit/test_python38.py runs the pure core there. The venv is made only where
+# a 3.8 interpreter exists (pyenv's or python3.8 on PATH); without one, or if its pins cannot be installed,
+# that test skips and `make test` goes on.
+PYTHON38 := $(firstword $(wildcard $(HOME)/.pyenv/versions/3.8*/bin/python3.8) $(shell command -v python3.8 2>/dev/null))
+VENV38 := .venv38
+VENV38_STAMP := $(VENV38)/.requirements-installed
 
 WS := .catkin_ws
 # The workspace's package directory: one relative symlink per top-level entry of the repository.
@@ -46,7 +52,7 @@ APT_PACKAGES := \
   ros-rosgraph-msgs rviz xvfb imagemagick
 SUDO := $(if $(filter 0,$(shell id -u)),,sudo)
 
-.PHONY: setup apt venv catkin package-view test test-fast lint demo shell clean distclean
+.PHONY: setup apt venv venv38 catkin package-view test test-fast lint demo shell clean distclean
 
 setup: apt venv catkin
 
@@ -66,6 +72,13 @@ $(VENV)/bin/python3: | apt
 $(REQUIREMENTS_STAMP): requirements.txt | $(VENV)/bin/python3
 	$(VENV)/bin/python3 -m pip install -r requirements.txt
 	touch $@
+
+venv38:
+	@if [ -z "$(PYTHON38)" ]; then echo "venv38: no Python 3.8 interpreter; test_python38 will skip"; \
+	elif [ ! -f $(VENV38_STAMP) ] || [ requirements-py38-core.txt -nt $(VENV38_STAMP) ]; then \
+	  ( $(PYTHON38) -m venv $(VENV38) && $(VENV38)/bin/python -m pip install -q -r requirements-py38-core.txt \
+	    && touch $(VENV38_STAMP) ) || echo "venv38: could not install requirements-py38-core.txt; test_python38 will skip"; \
+	fi
 
 catkin: $(CATKIN_STAMP)
 
@@ -95,8 +108,9 @@ lint: venv
 	$(VENV)/bin/ruff check .
 
 # DRL_NAV_REQUIRE_ROS=1: tests marked `ros` fail, rather than skip, when the devel space is unusable.
-test: setup lint
-	$(ROS_ENV) && DRL_NAV_REQUIRE_ROS=1 python -m pytest test -q $(PYTEST_ARGS)
+test: setup lint venv38
+	$(ROS_ENV) && $(if $(wildcard $(VENV38_STAMP)),DRL_NAV_PYTHON38=$(CURDIR)/$(VENV38)/bin/python) \
+	  DRL_NAV_REQUIRE_ROS=1 python -m pytest test -q $(PYTEST_ARGS)
 
 # The tier to run while editing: under 90 s on two cores. No devel space: drl_nav comes from src/, also for
 # the CLI runs the tests start. PYTEST_ARGS: e.g. --durations=20, -x, -k NAME.
@@ -115,4 +129,4 @@ clean:
 	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
 
 distclean: clean
-	rm -rf $(VENV)
+	rm -rf $(VENV) $(VENV38)
