@@ -54,3 +54,13 @@ def test_load_agents_names_a_second_model_of_one_type_by_its_folder(tmp_path):
     assert len({a.colour for a in agents}) == 3
     assert agents[0].training_log == training_log_path(str(tmp_path / "run_a")) is not None
     assert agents[1].training_log is None
+
+
+def test_a_second_model_in_a_folder_named_after_its_agent_is_named_by_the_folder_above(tmp_path):
+    save_untrained(tmp_path / "models" / "td3", "td3")
+    save_untrained(tmp_path / "models" / "generalist" / "td3", "td3")
+    checkpoint = tmp_path / "models" / "generalist" / "td3" / "checkpoints" / "best.pt"
+    agents = load_agents([str(tmp_path / "models" / "td3"), str(tmp_path / "models" / "generalist" / "td3"),
+                          str(checkpoint)])
+    assert [a.name for a in agents] == ["td3", "td3@generalist", "td3@generalist"]
+    assert agents[1].label == "TD3 (generalist)"

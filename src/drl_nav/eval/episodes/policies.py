@@ -172,6 +172,16 @@ def training_log_path(model: str) -> Optional[str]:
     return path if os.path.isfile(path) else None
 
 
+def model_suffix(model: str, kind: str) -> str:
+    """What tells a second model of one agent type apart in names and labels: the innermost folder of its
+    path that is not the agent's name, ``checkpoints`` or a checkpoint file (models/generalist/td3: generalist)."""
+    parts = [p for p in os.path.normpath(model).split(os.sep) if p and p != "."]
+    for part in reversed(parts):
+        if part not in (kind, "checkpoints") and not part.endswith(".pt"):
+            return part
+    return ""
+
+
 def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config: DWAConfig = None
                 ) -> List[EvaluatedAgent]:
     """Load every model (or 'dwa'); a second model of one agent type gets its folder's name appended."""
@@ -184,7 +194,7 @@ def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config:
         seen[kind] = count + 1
         name, label = kind, agent_label(kind)
         if count:
-            suffix = os.path.basename(os.path.normpath(model)) or str(index)
+            suffix = model_suffix(model, kind) or str(index)
             name, label = "%s@%s" % (kind, suffix), "%s (%s)" % (label, suffix)
         policy.name = name
         agents.append(EvaluatedAgent(

@@ -1,0 +1,34 @@
+"""make demo's generalist stage: the paper model and a generalist in a validation office world, or a clear skip."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+
+from drl_nav.demo_generalist import DEMO_FAMILY, run_generalist_demo
+from drl_nav.eval.suites.generalization import validation_world_seeds
+from drl_nav.sim.families import TRAINING_SEEDS
+from ros_fixtures import REPO_ROOT
+
+
+def test_without_a_generalist_the_stage_says_so_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "generalist"
+    assert run_generalist_demo(str(out), generalist=str(tmp_path / "missing")) is None
+    assert "no generalist model" in capsys.readouterr().out
+    assert not out.exists()
+
+
+def test_the_paper_model_and_the_generalist_play_the_same_validation_world(tmp_path):
+    generalist = tmp_path / "models" / "generalist" / "td3"  # a stand-in: any checkpoint of the agent
+    shutil.copytree(os.path.join(REPO_ROOT, "models", "td3"), str(generalist))
+    out = tmp_path / "demo"
+    metrics = run_generalist_demo(str(out), generalist=str(generalist), paper=os.path.join(REPO_ROOT, "models", "td3"),
+                                  episodes=2, jobs=1, max_steps=15)
+    seed = validation_world_seeds(DEMO_FAMILY, 1)[0]
+    assert seed not in TRAINING_SEEDS
+    world = "%s_%d" % (DEMO_FAMILY, seed)
+    assert set(metrics) == {"td3", "td3@generalist"}
+    assert all(metrics[a][world]["n_episodes"] == 2 for a in metrics)
+    assert (out / "worlds" / (world + ".yaml")).exists()
+    run = json.loads((out / "run.json").read_text())
+    assert len(run["agents"]) == 2 and (out / "report.md").exists()
