@@ -44,6 +44,14 @@ def read_training_log(path: str) -> Dict[str, np.ndarray]:
     return {"epoch": np.asarray(epochs), "reward": np.asarray([float(r[column]) for r in rows])}
 
 
+def _save(plt, fig, path: str) -> str:
+    """Lay ``fig`` out, write it to ``path`` (PNG, 110 dpi), close it; returns ``path``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot_training_curve(log: Mapping[str, np.ndarray], label: str, colour: str, path: str, window: int = 10) -> str:
     """Epoch reward and its moving average over the epochs of one agent (Figs 8-10)."""
     plt = _pyplot()
@@ -56,10 +64,7 @@ def plot_training_curve(log: Mapping[str, np.ndarray], label: str, colour: str, 
     ax.set_ylabel("mean evaluation return per episode, R_epoch (reward units)")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_training_comparison(logs: Mapping[str, Mapping[str, np.ndarray]], colours: Mapping[str, str], path: str,
@@ -74,10 +79,7 @@ def plot_training_comparison(logs: Mapping[str, Mapping[str, np.ndarray]], colou
     ax.set_ylabel("R_epoch, moving average (reward units)")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_block_rewards(blocks: Mapping[str, Sequence[float]], colours: Mapping[str, str], path: str,
@@ -100,10 +102,7 @@ def plot_block_rewards(blocks: Mapping[str, Sequence[float]], colours: Mapping[s
     ax.set_ylabel("mean return per episode, R_ep (reward units)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_collisions(counts: Mapping[str, int], n_episodes: Mapping[str, int], colours: Mapping[str, str], path: str,
@@ -134,10 +133,7 @@ def plot_collisions(counts: Mapping[str, int], n_episodes: Mapping[str, int], co
     ax.set_ylabel("number of episodes ending in a collision, N_coll")
     ax.grid(alpha=0.3, axis="y")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_noise_robustness(sweep: Mapping[str, List[Mapping[str, float]]], colours: Mapping[str, str], path: str,
@@ -161,7 +157,4 @@ def plot_noise_robustness(sweep: Mapping[str, List[Mapping[str, float]]], colour
         ax.legend(fontsize=8)
     axes[0][0].set_ylabel("success rate (%)")
     fig.suptitle("Robustness to laser noise")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
