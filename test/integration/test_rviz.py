@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -58,7 +59,32 @@ def view_region(image):
     return image[rows.min():rows.max() + 1, cols.min():cols.max() + 1]
 
 
+RVIZ_CRASH = re.compile(r"\[rviz[^\]]*\] process has died \[pid \d+, exit code -\d+")
+"""roslaunch's line when rviz died by a signal (its exit code is minus the signal's number)."""
+
+
+def launch_rviz_and_shoot(roscore, xvfb, model, shot):
+    """test.launch with rviz on test2; once the robot has moved, screenshots until rviz has drawn (30 s at
+    most: on a loaded CPU software GL can take long for the first frame); returns the running launch."""
+    import cv2
+
+    launch = roscore.launch("test.launch", dict(world="test2", model=model, episodes=0, rviz=True))
+    roscore.wait_for_node("/rviz", timeout=60)
+    moved = roscore.run([sys.executable, PROBE, "moved", "1.0", "15", "--timeout", "90"], timeout=120, check=False)
+    assert moved.returncode == 0, moved.stderr[-2000:] + roscore.logs()
+    deadline = time.monotonic() + 30
+    while launch.is_running():
+        time.sleep(1.0)
+        subprocess.run(["import", "-display", xvfb, "-window", "root", str(shot)], check=True, timeout=30)
+        drawn = colour_mask(cv2.imread(str(shot))[:, :, ::-1], BACKGROUND, 3).sum() > 1000  # as view_region
+        if drawn or time.monotonic() > deadline:
+            break
+    return launch
+
+
 def test_rviz_shows_map_scan_robot_path_and_goal(roscore, xvfb, tmp_path):
+    import cv2
+
     from drl_nav.agents.config import AgentConfig
     from drl_nav.agents.td3 import TD3
 
@@ -67,24 +93,19 @@ def test_rviz_shows_map_scan_robot_path_and_goal(roscore, xvfb, tmp_path):
         model = tmp_path / "gru_att.pt"
         TD3(AgentConfig(agent="gru_attention_td3"), 24, 2, seed=0).save(str(model))
     roscore.env.update(DISPLAY=xvfb, LIBGL_ALWAYS_SOFTWARE="1")
-    launch = roscore.launch("test.launch", dict(world="test2", model=model, episodes=0, rviz=True))
-    roscore.wait_for_node("/rviz", timeout=60)
-    moved = roscore.run([sys.executable, PROBE, "moved", "1.0", "15", "--timeout", "90"], timeout=120, check=False)
-    assert moved.returncode == 0, moved.stderr[-2000:] + roscore.logs()
-    import cv2
-
-    # A few rviz frames (10 fps in the config); on a loaded CPU software GL can take longer to draw the first.
     shot = tmp_path / "rviz.png"
-    deadline = time.monotonic() + 30
-    while True:
-        time.sleep(1.0)
-        subprocess.run(["import", "-display", xvfb, "-window", "root", str(shot)], check=True, timeout=30)
-        drawn = colour_mask(cv2.imread(str(shot))[:, :, ::-1], BACKGROUND, 3).sum() > 1000  # as view_region
-        if drawn or time.monotonic() > deadline:
+    for attempt in (1, 2):
+        launch = launch_rviz_and_shoot(roscore, xvfb, model, shot)
+        crash = RVIZ_CRASH.search(launch.output())
+        if crash is None or attempt == 2:
             break
+        # Mesa's software GL (llvmpipe) has crashed inside its LLVM JIT a few times on a loaded CPU (a
+        # general protection fault in libLLVM); that is not drl_nav's view: start the launch once more.
+        print("rviz crashed (%s): once more" % crash.group(0))
+        launch.stop()
+    assert launch.is_running() and shot.exists(), launch.output()[-3000:]
     ARTIFACT.parent.mkdir(exist_ok=True)
     shutil.copyfile(str(shot), str(ARTIFACT))
-    assert launch.is_running(), launch.output()[-3000:]
     publishers, subscribers, _ = roscore.master.getSystemState()
     subscribed = {topic for topic, nodes in subscribers if "/rviz" in nodes}
     for topic in ("/map", "/scan", "/odom", "/goal", "/r1/path", "/r1/goal_marker", "/r1/status_marker", "/tf"):
