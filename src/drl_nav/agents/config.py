@@ -141,6 +141,11 @@ class TrainerConfig:
     """c_w of the training-only turn-change term -c_w * |omega' - omega| (omega measured, rad/s); 0 = off."""
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""
+    init_from: str = ""
+    """Warm start: the checkpoint, model folder or shipped model name whose networks (actor, twin critic and their
+    target copies) start the run, with ``{agent}`` standing for the agent's name ('{agent}': the shipped paper
+    model of each agent).  The optimizers, counters and replay buffer start empty; the history length may
+    differ (the encoders' weights do not depend on it).  '': random initial weights."""
     async_evaluation: bool = False
     """Play each epoch's evaluation and selection episodes in a worker process, on a snapshot of the epoch's
     learner, while the next epoch trains (in-process training; same rows and best.pt, log.csv one epoch late)."""

@@ -20,6 +20,7 @@ process, on the snapshot that :meth:`end_epoch_training` returns (see :mod:`drl_
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 import os
 import time
@@ -45,7 +46,9 @@ from drl_nav.agents.replay import SequenceReplayBuffer
 from drl_nav.agents.rollout import EvalResult, evaluate
 from drl_nav.agents.runlog import rates, write_config_yaml, write_log_csv
 from drl_nav.agents.td3 import TD3, Batch, TrainStats
+from drl_nav.checkpoint_paths import resolve_checkpoint
 from drl_nav.config import config_to_dict
+from drl_nav.package_files import shipped_dir
 
 RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed", "async_evaluation")
 """Trainer fields that may differ between a run and its resumption (none of them changes what is trained)."""
@@ -117,7 +120,23 @@ class LearningCore:
         last = os.path.join(self.checkpoint_dir, "last.pt")
         if resume and os.path.exists(last):
             self.resume(last)
+        elif self.config.init_from:
+            self.full_config["init_checkpoint"] = self.warm_start()
         write_config_yaml(self.full_config, os.path.join(self.run_dir, "config.yaml"))
+
+    def warm_start(self) -> Dict[str, str]:
+        """Start the learner's networks from ``TrainerConfig.init_from``; return which checkpoint that was (its
+        path, relative for a shipped model, and its SHA-256) for config.yaml."""
+        path = resolve_checkpoint(self.config.init_from.replace("{agent}", self.agent_config.agent),
+                                  "trainer.init_from")
+        self.learner.warm_start(path)
+        with open(path, "rb") as handle:
+            digest = hashlib.sha256(handle.read()).hexdigest()
+        models = os.path.abspath(shipped_dir("models"))
+        shown = os.path.abspath(path)
+        if shown.startswith(models + os.sep):
+            shown = os.path.join("models", os.path.relpath(shown, models))
+        return {"path": shown, "sha256": digest}
 
     @property
     def done(self) -> bool:
@@ -306,9 +325,11 @@ def warn_if_no_updates(agent_config: AgentConfig, trainer_config: TrainerConfig)
     total = trainer_config.epochs * trainer_config.steps_per_epoch
     if total <= agent_config.start_steps:
         warnings.warn("the run has %d env steps (%d epochs x %d), not more than agent.start_steps = %d random "
-                      "steps: no gradient update will run and the checkpoints hold an untrained policy; train "
-                      "longer or lower start_steps" % (total, trainer_config.epochs, trainer_config.steps_per_epoch,
-                                                       agent_config.start_steps), TrainingWarning, stacklevel=4)
+                      "steps: no gradient update will run and the checkpoints hold %s; train longer or lower "
+                      "start_steps" % (total, trainer_config.epochs, trainer_config.steps_per_epoch,
+                                       agent_config.start_steps,
+                                       "the init_from policy" if trainer_config.init_from else "an untrained policy"),
+                      TrainingWarning, stacklevel=4)
 
 
 def selection_score(row: Mapping[str, Any]) -> float:

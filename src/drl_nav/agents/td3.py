@@ -298,6 +298,19 @@ class TD3:
                 "checkpoint %s: cannot restore the %s learner (%s)" % (path, self.agent, exc)) from exc
         return payload.get("extra", {})
 
+    def warm_start(self, path: str) -> None:
+        """Take the networks (actor, critic and both targets) of the checkpoint at ``path``; the optimizers and
+        the update counter stay as they are.  Its agent and architecture must match, the history length aside."""
+        payload = load_checkpoint(path)
+        check_compatible(payload, path, self.agent, self.config, self.state_dim, self.action_dim,
+                         ignore=("history_length",))
+        try:
+            for name in ("actor", "actor_target", "critic", "critic_target"):
+                getattr(self, name).load_state_dict(payload["learner"][name])
+        except (KeyError, RuntimeError, ValueError) as exc:
+            raise CheckpointError("checkpoint %s: cannot start the %s learner from it (%s)"
+                                  % (path, self.agent, exc)) from exc
+
     @classmethod
     def from_checkpoint(cls, path: str, agent: Optional[str] = None) -> TD3:
         """Build the learner a checkpoint describes (for deployment); ``agent`` is the expected agent name."""
@@ -315,15 +328,16 @@ class TD3:
 
 
 def check_compatible(payload: Dict[str, Any], path: str, agent: str, config: AgentConfig, state_dim: int,
-                     action_dim: int) -> None:
-    """Raise :class:`CheckpointError` naming expected vs found if ``payload`` cannot load into this learner."""
+                     action_dim: int, ignore: Sequence[str] = ()) -> None:
+    """Raise :class:`CheckpointError` naming expected vs found if ``payload`` cannot load into this learner
+    (``ignore``: architecture keys allowed to differ)."""
     found_agent = payload.get("agent")
     if found_agent != agent:
         raise CheckpointError("checkpoint %s: expected agent '%s', found '%s'" % (path, agent, found_agent))
     expected = config_to_dict(config)
     found = payload.get("config", {})
     wrong = ["%s expected %r found %r" % (k, expected[k], found.get(k)) for k in ARCHITECTURE_KEYS[agent]
-             if found.get(k) != expected[k]]
+             if k not in ignore and found.get(k) != expected[k]]
     if payload.get("state_dim") != state_dim or payload.get("action_dim") != action_dim:
         wrong.append("state/action size expected %d/%d found %s/%s" % (
             state_dim, action_dim, payload.get("state_dim"), payload.get("action_dim")))
