@@ -115,7 +115,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     result = train_from_cli(
         agent=args.agent, world=args.world, seed=args.seed, epochs=args.epochs, epoch_steps=args.epoch_steps,
         out=args.out, resume=args.resume, config_path=args.config, progress=not args.no_progress,
-        overwrite=args.overwrite,
+        overwrite=args.overwrite, init_from=args.init_from,
     )
     print(training_summary(args.agent, args.out, result.rows))  # the words agent_node's "finished" line has
     return 0
@@ -291,6 +291,10 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--overwrite", action="store_true", help="replace a run already in OUT (default: refuse)")
     train.add_argument("--config", default=None,
                        help="YAML with 'agent:' and 'trainer:' sections overriding the recipe's defaults")
+    train.add_argument("--init-from", default=None, metavar="MODEL",
+                       help="start the networks from this model (a checkpoint, a model or run directory, a shipped "
+                            "model's name; '{agent}': the agent's shipped paper model), e.g. to fine-tune it on your "
+                            "worlds; the optimizers and replay start empty (default: the recipe's trainer.init_from)")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(func=cmd_train)
 

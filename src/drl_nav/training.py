@@ -69,7 +69,7 @@ def load_recipe(config_path: Optional[str]) -> Dict[str, Dict[str, Any]]:
 
 def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional[int] = None,
                    epoch_steps: Optional[int] = None, resume: bool = False, config_path: Optional[str] = None,
-                   progress: bool = True, overwrite: bool = False) -> TrainResult:
+                   progress: bool = True, overwrite: bool = False, init_from: Optional[str] = None) -> TrainResult:
     """Build the configs from the recipe defaults, a YAML and the flags, then train into ``out``
     (see :func:`prepare_run_dir` for a directory that already holds a run)."""
     recipe = load_recipe(config_path)
@@ -79,6 +79,8 @@ def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional
         trainer_values["epochs"] = epochs
     if epoch_steps is not None:
         trainer_values["steps_per_epoch"] = epoch_steps
+    if init_from is not None:
+        trainer_values["init_from"] = init_from
     agent_config = build_config(AgentConfig, agent_values, source="agent")
     trainer_config = build_config(TrainerConfig, trainer_values, source="trainer")
     env_overrides = dict(recipe.get("env") or {})

@@ -84,3 +84,23 @@ def test_a_missing_init_checkpoint_is_a_clear_error(tmp_path):
                             init_from=str(tmp_path / "nowhere" / "{agent}"))
     with pytest.raises(CheckpointError, match="trainer.init_from .*nowhere/td3"):
         train(agent, trainer, lambda: PointGoalEnv(max_steps=20), str(tmp_path / "run"))
+
+
+def test_train_init_from_fine_tunes_a_shipped_model_and_names_a_missing_one(tmp_path):
+    import subprocess
+    import sys
+
+    from ros_fixtures import REPO_ROOT
+
+    def train_cli(*extra):
+        return subprocess.run([sys.executable, "-m", "drl_nav", "train", "--agent", "td3", "--epochs", "1",
+                               "--epoch-steps", "50", "--no-progress", "--out", str(tmp_path / extra[0])]
+                              + list(extra[1:]), cwd=str(REPO_ROOT), capture_output=True, text=True, timeout=300)
+
+    done = train_cli("tuned", "--init-from", "{agent}")  # the shipped paper TD3
+    assert done.returncode == 0, done.stderr[-2000:]
+    recorded = yaml.safe_load((tmp_path / "tuned" / "config.yaml").read_text())["init_checkpoint"]
+    assert recorded["path"] == "models/td3/checkpoints/best.pt"
+    refused = train_cli("missing", "--init-from", str(tmp_path / "no_such_model"))
+    assert refused.returncode == 1 and "trainer.init_from" in refused.stderr
+    assert "Traceback" not in refused.stderr and len(refused.stderr.strip().splitlines()) == 1, refused.stderr

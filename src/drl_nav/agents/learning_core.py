@@ -112,16 +112,16 @@ class LearningCore:
 
     # -------------------------------------------------------------------------------------------------- setup
     def prepare(self, resume: bool) -> None:
-        """Remove what a kill left half-written, warn about a run too short to learn, restore ``last.pt`` when
-        resuming (if there is one), and write ``config.yaml``."""
+        """Remove what a kill left half-written, restore ``last.pt`` when resuming (if there is one) or else take
+        the ``init_from`` networks, warn about a run too short to learn, and write ``config.yaml``."""
         remove_orphaned_temporaries(self.checkpoint_dir, ("last.pt", "best.pt"))
         remove_orphaned_temporaries(self.run_dir, ("log.csv", "config.yaml"))
-        warn_if_no_updates(self.agent_config, self.config)
         last = os.path.join(self.checkpoint_dir, "last.pt")
         if resume and os.path.exists(last):
             self.resume(last)
         elif self.config.init_from:
             self.full_config["init_checkpoint"] = self.warm_start()
+        warn_if_no_updates(self.agent_config, self.config)
         write_config_yaml(self.full_config, os.path.join(self.run_dir, "config.yaml"))
 
     def warm_start(self) -> Dict[str, str]:
