@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
-"""Copy a finished training run into models/<agent>/ with a MANIFEST that pins how it was made.
+"""Copy a finished training run into models/<agent>/ (or models/<track>/<agent>/) with a MANIFEST that pins how
+it was made.
 
-    tools/ship_model.py RUN_DIR --command "python -m drl_nav train ..."
+    tools/ship_model.py RUN_DIR --command "python -m drl_nav train ..." [--track generalist] [--note "..."]
 
-The MANIFEST records the train command, seed, commit and wall time from the run's own
-files, and two success rates measured here with fixed seeds: 20 noise-free episodes in the
+The MANIFEST records the train command, seed, commit and wall time from the run's own files
+(for a warm-started run also the model it started from and that model's cost), the cores it
+had, and two success rates measured here with fixed seeds: 20 noise-free episodes in the
 training world (seeds 30000..30019) and 20 in test1 (seeds 20000..20019, the evaluation
 protocol's first 20).  test/unit/test_shipped_models.py re-measures the test1 figure, so a
 model that no longer matches the code is caught.
@@ -36,11 +38,31 @@ def success_rate(checkpoint: str, world: str, seed: int, episodes: int = EPISODE
     return evaluate(policy, NavEnv.from_world(world, seed=seed), episodes, seed).rates()["success_rate"]
 
 
+def warm_start_cost(config: dict, models: str) -> dict:
+    """For a run started from a shipped model (``trainer.init_from``): that model and the training cost in all,
+    its MANIFEST's env steps and wall time added to the run's (the run's own figures stay ``env_steps`` and
+    ``wall_time_s``)."""
+    init = config.get("init_checkpoint")
+    if not init:
+        return {}
+    path = str(init["path"])
+    parts = path.split("/")
+    entry = {"init_from": path, "init_sha256": init["sha256"]}
+    if parts[0] != "models" or parts[-2] != "checkpoints":
+        return entry
+    with open(os.path.join(models, *parts[1:-2], "MANIFEST")) as handle:
+        first = yaml.safe_load(handle)
+    entry.update({"init_env_steps": int(first["env_steps"]), "init_wall_time_s": float(first["wall_time_s"])})
+    return entry
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir")
     parser.add_argument("--command", required=True, help="the exact train command that produced the run")
     parser.add_argument("--note", default="", help="how the run went, if not in one go (kept in the MANIFEST)")
+    parser.add_argument("--track", default="", help="a subfolder of models/ (e.g. 'generalist'); default: the paper's")
+    parser.add_argument("--cores", type=int, default=2, help="CPU cores the run had (shared or not: say so in --note)")
     parser.add_argument("--models", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "models"))
     args = parser.parse_args()
     with open(os.path.join(args.run_dir, "config.yaml")) as handle:
@@ -48,7 +70,7 @@ def main() -> None:
     agent = config["agent"]["agent"]
     rows = read_log_csv(os.path.join(args.run_dir, "log.csv"))
     best = best_row(rows)  # the epoch whose checkpoint is best.pt
-    target = os.path.normpath(os.path.join(args.models, agent))
+    target = os.path.normpath(os.path.join(args.models, args.track, agent))
     os.makedirs(os.path.join(target, "checkpoints"), exist_ok=True)
     checkpoint = os.path.join(target, "checkpoints", "best.pt")
     shutil.copyfile(os.path.join(args.run_dir, "checkpoints", "best.pt"), checkpoint)
@@ -71,6 +93,8 @@ def main() -> None:
         "test1_success_20": success_rate(checkpoint, "test1", TEST1_SEED),
         "test1_success_seeds": "%d..%d" % (TEST1_SEED, TEST1_SEED + EPISODES - 1),
     }
+    manifest.update(warm_start_cost(config, args.models))
+    manifest["cores"] = args.cores
     if args.note:
         manifest["note"] = args.note
     with open(os.path.join(target, "MANIFEST"), "w") as handle:

@@ -14,19 +14,21 @@ from ros_fixtures import REPO_ROOT
 
 MODELS = REPO_ROOT / "models"
 AGENTS = ("td3", "gru_td3", "gru_attention_td3")
+MODEL_DIRS = AGENTS + tuple("generalist/" + agent for agent in AGENTS)
+"""The paper track's models and the generalist track's (models/generalist/<agent>)."""
 TOLERANCE = 0.10  # success-rate points: the same seeds give the same episodes, so only code changes move it
 
 
-def shipped(agent):
-    folder = MODELS / agent
+def shipped(model):
+    folder = MODELS / model
     if not (folder / "MANIFEST").is_file():
-        pytest.skip("no shipped model for %s yet" % agent)
+        pytest.skip("no shipped model %s yet" % model)
     return folder
 
 
-@pytest.mark.parametrize("agent", AGENTS)
-def test_shipped_model_has_everything_a_user_needs(agent):
-    folder = shipped(agent)
+@pytest.mark.parametrize("model", MODEL_DIRS)
+def test_shipped_model_has_everything_a_user_needs(model):
+    folder, agent = shipped(model), model.split("/")[-1]
     for name in ("checkpoints/best.pt", "config.yaml", "log.csv", "MANIFEST"):
         assert (folder / name).is_file(), name
     manifest = yaml.safe_load((folder / "MANIFEST").read_text())
@@ -36,9 +38,9 @@ def test_shipped_model_has_everything_a_user_needs(agent):
     assert os.path.getsize(folder / "checkpoints" / "best.pt") < 2_000_000
 
 
-@pytest.mark.parametrize("agent", AGENTS)
-def test_shipped_model_reproduces_its_manifest_success_on_test1(agent):
-    folder = shipped(agent)
+@pytest.mark.parametrize("model", MODEL_DIRS)
+def test_shipped_model_reproduces_its_manifest_success_on_test1(model):
+    folder, agent = shipped(model), model.split("/")[-1]
     manifest = yaml.safe_load((folder / "MANIFEST").read_text())
     torch.set_num_threads(1)
     policy = HistoryPolicy.from_checkpoint(str(folder / "checkpoints" / "best.pt"), agent)
