@@ -6,6 +6,7 @@
 * Tests marked ``ros`` need that devel space and Debian's ROS tools. Without them they are skipped
   with the reason, or fail when ``DRL_NAV_REQUIRE_ROS=1`` (``make test`` sets it, so CI cannot
   pass by skipping them).
+* The ``one_torch_thread`` fixture (``pytestmark = pytest.mark.usefixtures("one_torch_thread")``).
 * The ``roscore`` fixture: a real roscore on a free port; see ``test/ros_fixtures.py``.
 """
 from __future__ import annotations
@@ -53,6 +54,18 @@ def pytest_runtest_setup(item):
     if os.environ.get("DRL_NAV_REQUIRE_ROS") == "1":
         pytest.fail("ROS test cannot run: %s" % reason, pytrace=False)
     pytest.skip(reason)
+
+
+@pytest.fixture
+def one_torch_thread():
+    """One torch thread for the test (tiny tensors: a second thread only adds synchronisation, and stalls on a
+    busy machine); the previous count is restored after it."""
+    import torch
+
+    previous = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(previous)
 
 
 @pytest.fixture

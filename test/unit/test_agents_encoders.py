@@ -12,13 +12,7 @@ from drl_nav.agents.gru import stacked_gru
 N, L, B, D, H = 3, 5, 4, 6, 7
 
 
-@pytest.fixture(autouse=True)
-def one_torch_thread():
-    """Tiny tensors: a second thread only adds synchronisation (and stalls on a busy machine)."""
-    previous = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(previous)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # test/conftest.py
 
 
 def reference_grus(dtype=torch.float64):

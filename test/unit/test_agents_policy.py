@@ -6,7 +6,6 @@ import pathlib
 
 import numpy as np
 import pytest
-import torch
 
 from drl_nav.agents import TD3, AgentConfig, HistoryPolicy, ObservationHistory, evaluate
 from toy_env import PointGoalEnv
@@ -15,13 +14,7 @@ AGENTS_DIR = pathlib.Path(__file__).resolve().parents[2] / "src" / "drl_nav" / "
 SMALL = dict(hidden_sizes=(32, 32), gru_hidden=16, attention_size=8, history_length=4)
 
 
-@pytest.fixture(autouse=True)
-def one_torch_thread():
-    """Tiny tensors: a second thread only adds synchronisation (and stalls on a busy machine)."""
-    previous = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(previous)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # test/conftest.py
 
 
 def test_history_is_left_padded_shifted_and_reset():

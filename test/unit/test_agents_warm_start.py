@@ -17,12 +17,7 @@ SMALL = dict(hidden_sizes=(16, 16), gru_hidden=8, attention_size=8, batch_size=1
 NETWORKS = ("actor", "critic", "actor_target", "critic_target")
 
 
-@pytest.fixture(autouse=True)
-def one_torch_thread():
-    previous = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(previous)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # test/conftest.py
 
 
 def saved_learner(tmp_path, agent="gru_attention_td3", seed=1, **overrides):
