@@ -62,5 +62,15 @@ def test_a_second_model_in_a_folder_named_after_its_agent_is_named_by_the_folder
     checkpoint = tmp_path / "models" / "generalist" / "td3" / "checkpoints" / "best.pt"
     agents = load_agents([str(tmp_path / "models" / "td3"), str(tmp_path / "models" / "generalist" / "td3"),
                           str(checkpoint)])
-    assert [a.name for a in agents] == ["td3", "td3@generalist", "td3@generalist"]
+    assert [a.name for a in agents] == ["td3", "td3@generalist", "td3@models-generalist"]
     assert agents[1].label == "TD3 (generalist)"
+
+
+def test_two_runs_in_folders_of_one_name_get_different_names(tmp_path):
+    for run in ("scratch", "warm"):
+        save_untrained(tmp_path / run / "td3" / "seed_0", "td3")
+    runs = ("scratch", "warm", "warm", "scratch", "warm")
+    agents = load_agents(["dwa"] + [str(tmp_path / run / "td3" / "seed_0") for run in runs])
+    assert [a.name for a in agents] == ["dwa", "td3", "td3@seed_0", "td3@warm-seed_0", "td3@scratch-seed_0",
+                                        "td3@seed_0-5"]
+    assert agents[3].label == "TD3 (warm-seed_0)"

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence, Set
 
 import numpy as np
 
@@ -172,19 +172,26 @@ def training_log_path(model: str) -> Optional[str]:
     return path if os.path.isfile(path) else None
 
 
-def model_suffix(model: str, kind: str) -> str:
-    """What tells a second model of one agent type apart in names and labels: the innermost folder of its
-    path that is not the agent's name, ``checkpoints`` or a checkpoint file (models/generalist/td3: generalist)."""
-    parts = [p for p in os.path.normpath(model).split(os.sep) if p and p != "."]
-    for part in reversed(parts):
-        if part not in (kind, "checkpoints") and not part.endswith(".pt"):
-            return part
-    return ""
+def model_suffixes(model: str, kind: str) -> List[str]:
+    """What may tell a second model of one agent type apart in names and labels, in order of preference: the
+    innermost folder of its path that is not the agent's name, ``checkpoints`` or a checkpoint file
+    (models/generalist/td3: generalist), then that folder with its parent (runs/a/seed_0: a-seed_0)."""
+    parts = [p for p in os.path.normpath(model).split(os.sep)
+             if p and p not in (".", "..", kind, "checkpoints") and not p.endswith(".pt")]
+    return ["-".join(parts[-n:]) for n in (1, 2) if len(parts) >= n]
+
+
+def _unique_suffix(model: str, kind: str, index: int, taken: Set[str]) -> str:
+    for suffix in model_suffixes(model, kind):
+        if "%s@%s" % (kind, suffix) not in taken:
+            return suffix
+    return "%s-%d" % ((model_suffixes(model, kind) or [kind])[0], index)
 
 
 def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config: DWAConfig = None
                 ) -> List[EvaluatedAgent]:
-    """Load every model (or 'dwa'); a second model of one agent type gets its folder's name appended."""
+    """Load every model (or 'dwa'); a second model of one agent type gets its folder's name appended (see
+    :func:`model_suffixes`), and every name differs from the others."""
     agents: List[EvaluatedAgent] = []
     seen: Dict[str, int] = {}
     for index, model in enumerate(models):
@@ -193,8 +200,8 @@ def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config:
         count = seen.get(kind, 0)
         seen[kind] = count + 1
         name, label = kind, agent_label(kind)
-        if count:
-            suffix = model_suffix(model, kind) or str(index)
+        if count:  # every name must differ: results are kept per name
+            suffix = _unique_suffix(model, kind, index, {a.name for a in agents})
             name, label = "%s@%s" % (kind, suffix), "%s (%s)" % (label, suffix)
         policy.name = name
         agents.append(EvaluatedAgent(
