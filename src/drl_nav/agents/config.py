@@ -139,6 +139,13 @@ class TrainerConfig:
     and channels of test3 leave 0.5 m on each side: only their exact centre line is free of it."""
     turn_change_penalty: float = 0.0
     """c_w of the training-only turn-change term -c_w * |omega' - omega| (omega measured, rad/s); 0 = off."""
+    stall_steps: int = 0
+    """Training-only: a training episode in which the robot has stood still for this many consecutive steps
+    ends there, terminated, with reward -stall_penalty (0 = off; in-process training).  A deterministic policy
+    that stops in a static scene never moves on, and a timeout bootstraps, so the critic otherwise unlearns
+    standing still only slowly."""
+    stall_penalty: float = 20.0
+    """Reward of the step that ends a stalled training episode (``stall_steps``), negated."""
     save_replay: bool = True
     """Store the replay buffer in checkpoints/last.pt so that --resume continues exactly."""
     init_from: str = ""
@@ -167,6 +174,7 @@ class TrainerConfig:
                               running_scale=self.running_reward_scale, step_penalty=self.step_penalty,
                               proximity=self.proximity_penalty, proximity_range=self.proximity_range,
                               turn_change=self.turn_change_penalty, omega_max=omega_max,
+                              stall_steps=self.stall_steps, stall_penalty=self.stall_penalty,
                               n_sectors=n_sectors,
                               sector_range_scale=sector_range_scale,
                               path_distance=self.progress_distance == "path" and path_available)

@@ -21,6 +21,7 @@ import torch
 from drl_nav.agents.config import AgentConfig, TrainerConfig
 from drl_nav.agents.learning_core import EpochSnapshot, LearningCore
 from drl_nav.agents.rollout import EvalResult
+from drl_nav.config import ConfigError
 
 TRAIN, EVALUATE, SELECT = "train", "evaluate", "select"
 """Phases of an online epoch: exploring and learning, R_epoch's episodes, the selection episodes."""
@@ -35,6 +36,9 @@ class OnlineTrainer:
     def __init__(self, agent_config: AgentConfig, trainer_config: TrainerConfig, run_dir: str,
                  state_dim: int = 24, action_dim: int = 2, extra_config: Optional[Mapping[str, Any]] = None,
                  sector_range_scale: float = 10.0, omega_max: float = 1.0, resume: bool = False):
+        if trainer_config.stall_steps:
+            raise ConfigError("trainer.stall_steps: ending stalled episodes needs in-process training "
+                              "(python -m drl_nav train); over ROS the world ends episodes")
         torch.set_num_threads(trainer_config.torch_threads)
         self.agent_config, self.config, self.run_dir = agent_config, trainer_config, run_dir
         self.core = LearningCore(agent_config, trainer_config, run_dir, state_dim, action_dim, extra_config,

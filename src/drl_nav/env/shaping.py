@@ -8,7 +8,8 @@ obstacle before it hits one.  Training may add
     proximity  -c * max(0, 1 - r_min(s') / r_p)    (r_min: the nearest laser sector, m)
     turn change  -c_w * |omega(s') - omega(s)|      (omega: the measured turn rate in the state, rad/s)
 
-scale the running term v - |omega| of non-terminal steps, and charge a constant per step.  With gamma equal to the
+scale the running term v - |omega| of non-terminal steps, charge a constant per step, and end an episode in
+which the robot has stood still too long (:class:`ProgressShaping`).  With gamma equal to the
 agent's discount the progress term is potential-based (potential -k * d), which leaves the
 optimal policy unchanged (Ng, Harada & Russell, 1999); with gamma = 1 it is a plain progress
 reward k * (d - d'), which does favour approaching the goal.  The proximity term is the
@@ -27,7 +28,7 @@ from typing import Any, Tuple
 import numpy as np
 
 from .path_distance import PathDistance
-from .state import ANGULAR_VELOCITY
+from .state import ANGULAR_VELOCITY, LINEAR_VELOCITY
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,12 @@ class TrainingReward:
     """r_p, m: the proximity term starts below this range."""
     turn_change: float = 0.0
     """c_w of the turn-change term (0 = off): reversing the turn costs, turning on steadily does not."""
+    stall_steps: int = 0
+    """A training episode in which the robot has stood still (state v below 1 % of v_max, |omega| below 2.5 % of
+    omega_max) for this many consecutive steps ends there, terminated, with reward -stall_penalty (0 = off;
+    applied by :class:`ProgressShaping`)."""
+    stall_penalty: float = 0.0
+    """Reward of the step that ends a stalled training episode (see ``stall_steps``), negated."""
     omega_max: float = 1.0
     """rad/s that the state's omega value spans ((omega / omega_max + 1) / 2)."""
     n_sectors: int = 20
@@ -61,8 +68,12 @@ class TrainingReward:
     @property
     def is_paper_reward(self) -> bool:
         """True when every term is off and the running scale is 1: the training reward is the paper's."""
-        return (not (self.progress or self.proximity or self.step_penalty or self.turn_change)
+        return (not (self.progress or self.proximity or self.step_penalty or self.turn_change or self.stall_steps)
                 and self.running_scale == 1.0)
+
+    def stalled(self, state: Any) -> bool:
+        """The robot stands still in ``state`` (see ``stall_steps``)."""
+        return float(state[LINEAR_VELOCITY]) < 0.01 and abs(2.0 * float(state[ANGULAR_VELOCITY]) - 1.0) < 0.025
 
     def __call__(self, reward: float, terminated: bool, distance_before: float, distance_after: float,
                  state_after: Any = None, state_before: Any = None) -> float:
@@ -80,7 +91,13 @@ class TrainingReward:
 
 
 class ProgressShaping:
-    """Wraps a NavEnv-like env; ``step`` returns the training reward, ``info['paper_reward']`` the original."""
+    """Wraps a NavEnv-like env; ``step`` returns the training reward, ``info['paper_reward']`` the original.
+
+    With ``reward.stall_steps`` it also ends a training episode whose robot has stood still that long:
+    ``terminated`` with reward ``-stall_penalty`` and ``info['outcome'] = 'stall'``.  A deterministic policy
+    that stops in a static scene sees the same state again and never moves on (a fixed point), and a timeout
+    bootstraps, so without it the critic unlearns the value of standing still only slowly.
+    """
 
     def __init__(self, env: Any, reward: TrainingReward) -> None:
         self.env = env
@@ -100,6 +117,7 @@ class ProgressShaping:
                                       sim.config.robot.radius)
         self._distance = self._goal_distance(info)
         self._obs = obs
+        self._still = 0
         return obs, info
 
     def _goal_distance(self, info: dict) -> float:
@@ -115,4 +133,9 @@ class ProgressShaping:
         shaped = self.reward(reward, terminated, self._distance, distance, obs, self._obs)
         self._distance = distance
         self._obs = obs
+        if self.reward.stall_steps and not terminated:
+            self._still = self._still + 1 if self.reward.stalled(obs) else 0
+            if self._still >= self.reward.stall_steps:
+                info["outcome"] = "stall"
+                return obs, -float(self.reward.stall_penalty), True, False, info
         return obs, shaped, terminated, truncated, info
