@@ -22,8 +22,7 @@ def test_the_paper_model_and_the_generalist_play_the_same_validation_world(tmp_p
     generalist = tmp_path / "models" / "generalist" / "td3"  # a stand-in: any checkpoint of the agent
     shutil.copytree(os.path.join(REPO_ROOT, "models", "td3"), str(generalist))
     out = tmp_path / "demo"
-    metrics = run_generalist_demo(str(out), generalist=str(generalist), paper=os.path.join(REPO_ROOT, "models", "td3"),
-                                  episodes=2, jobs=1, max_steps=15)
+    metrics = run_generalist_demo(str(out), generalist=str(generalist), episodes=2, jobs=1, max_steps=15)
     seed = validation_world_seeds(DEMO_FAMILY, 1)[0]
     assert seed not in TRAINING_SEEDS
     world = "%s_%d" % (DEMO_FAMILY, seed)
@@ -32,3 +31,5 @@ def test_the_paper_model_and_the_generalist_play_the_same_validation_world(tmp_p
     assert (out / "worlds" / (world + ".yaml")).exists()
     run = json.loads((out / "run.json").read_text())
     assert len(run["agents"]) == 2 and (out / "report.md").exists()
+    assert os.path.samefile(run["agents"][0]["checkpoint"], os.path.join(REPO_ROOT, "models", "td3", "checkpoints",
+                                                                         "best.pt"))  # the same agent's paper model
