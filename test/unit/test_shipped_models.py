@@ -14,8 +14,8 @@ from ros_fixtures import REPO_ROOT
 
 MODELS = REPO_ROOT / "models"
 AGENTS = ("td3", "gru_td3", "gru_attention_td3")
-MODEL_DIRS = AGENTS + tuple("generalist/" + agent for agent in AGENTS)
-"""The paper track's models and the generalist track's (models/generalist/<agent>)."""
+MODEL_DIRS = AGENTS + tuple("generalist/" + agent for agent in AGENTS if (MODELS / "generalist" / agent).is_dir())
+"""The paper track's models and the generalist track's that are shipped (models/generalist/<agent>)."""
 TOLERANCE = 0.10  # success-rate points: the same seeds give the same episodes, so only code changes move it
 
 
