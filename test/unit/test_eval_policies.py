@@ -1,6 +1,8 @@
 """Policies under test: the history window, loading a model directory, agent names."""
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from drl_nav.eval.episodes.policies import LearnedPolicy, load_agents, training_log_path
@@ -64,6 +66,14 @@ def test_a_second_model_in_a_folder_named_after_its_agent_is_named_by_the_folder
                           str(checkpoint)])
     assert [a.name for a in agents] == ["td3", "td3@generalist", "td3@models-generalist"]
     assert agents[1].label == "TD3 (generalist)"
+
+
+def test_the_shipped_paper_model_keeps_the_plain_name_wherever_it_is_listed(tmp_path):
+    save_untrained(tmp_path / "models" / "generalist" / "td3", "td3")
+    agents = load_agents([str(tmp_path / "models" / "generalist" / "td3"), "td3", "dwa"])
+    assert [a.name for a in agents] == ["td3@generalist", "td3", "dwa"]
+    assert agents[1].checkpoint.endswith(os.path.join("models", "td3", "checkpoints", "best.pt"))
+    assert agents[1].colour != agents[0].colour
 
 
 def test_two_runs_in_folders_of_one_name_get_different_names(tmp_path):

@@ -13,7 +13,7 @@ from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence, Set
 import numpy as np
 
 from ...baselines.dwa import DWAConfig, DWAPolicy
-from ...checkpoint_paths import resolve_checkpoint
+from ...checkpoint_paths import checkpoint_in, resolve_checkpoint, shipped_model_dir
 from ...env.config import EnvConfig
 from ..outputs.colours import FALLBACK_COLOURS, agent_colour
 
@@ -188,24 +188,36 @@ def _unique_suffix(model: str, kind: str, index: int, taken: Set[str]) -> str:
     return "%s-%d" % ((model_suffixes(model, kind) or [kind])[0], index)
 
 
+def _plain_named(policies: Sequence[Any]) -> Dict[str, int]:
+    """Per agent type, the index of the model that keeps the plain name: its shipped paper model
+    (``models/<agent>``) if it is among them, else the first."""
+    plain: Dict[str, int] = {}
+    for index, policy in enumerate(policies):
+        plain.setdefault(policy.kind, index)
+        source = getattr(policy, "source", "")
+        paper = checkpoint_in(shipped_model_dir(policy.kind))
+        if source and paper and os.path.exists(source) and os.path.samefile(source, paper):
+            plain[policy.kind] = index
+    return plain
+
+
 def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config: DWAConfig = None
                 ) -> List[EvaluatedAgent]:
-    """Load every model (or 'dwa'); a second model of one agent type gets its folder's name appended (see
-    :func:`model_suffixes`), and every name differs from the others."""
+    """Load every model (or 'dwa'). Of several models of one agent type, the shipped paper model (else the first)
+    keeps the agent's name and the others get their folder's name appended (see :func:`model_suffixes`);
+    every name differs from the others."""
+    policies = [load_policy(model, env_config, dwa_config) for model in models]
+    plain = _plain_named(policies)
     agents: List[EvaluatedAgent] = []
-    seen: Dict[str, int] = {}
-    for index, model in enumerate(models):
-        policy = load_policy(model, env_config, dwa_config)
+    for index, (model, policy) in enumerate(zip(models, policies)):
         kind = policy.kind
-        count = seen.get(kind, 0)
-        seen[kind] = count + 1
         name, label = kind, agent_label(kind)
-        if count:  # every name must differ: results are kept per name
+        if index != plain[kind]:  # every name must differ: results are kept per name
             suffix = _unique_suffix(model, kind, index, {a.name for a in agents})
             name, label = "%s@%s" % (kind, suffix), "%s (%s)" % (label, suffix)
         policy.name = name
         agents.append(EvaluatedAgent(
-            name=name, kind=kind, label=label, colour=agent_colour(kind, index) if not count else
+            name=name, kind=kind, label=label, colour=agent_colour(kind, index) if index == plain[kind] else
             FALLBACK_COLOURS[index % len(FALLBACK_COLOURS)], policy=policy, model=model,
             checkpoint=getattr(policy, "source", ""), training_log=None if model == DWA_SPEC else
             training_log_path(policy.source)))
