@@ -139,6 +139,10 @@ class TrainerConfig:
     and channels of test3 leave 0.5 m on each side: only their exact centre line is free of it."""
     turn_change_penalty: float = 0.0
     """c_w of the training-only turn-change term -c_w * |omega' - omega| (omega measured, rad/s); 0 = off."""
+    noise_free_episodes: float = 0.0
+    """Share of training episodes (after ``start_steps``) that the policy plays without exploration noise, each
+    episode drawn from the exploration generator: the replay then holds what the deterministic policy does,
+    e.g. where it stops for good (0 = every episode explores)."""
     stall_steps: int = 0
     """Training-only: a training episode in which the robot has stood still for this many consecutive steps
     ends there, terminated, with reward -stall_penalty (0 = off; in-process training).  A deterministic policy
@@ -163,6 +167,8 @@ class TrainerConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
                 raise ValueError("%s must be an integer >= %d, got %r" % (name, minimum, value))
+        if not 0.0 <= self.noise_free_episodes <= 1.0:
+            raise ValueError("noise_free_episodes must be in [0, 1], got %r" % self.noise_free_episodes)
         if self.progress_distance not in ("path", "euclidean"):
             raise ValueError("progress_distance must be 'path' or 'euclidean', got '%s'" % self.progress_distance)
 

@@ -109,6 +109,7 @@ class LearningCore:
         self._epoch_start = self._train_end = time.perf_counter()
         self._uncounted_since: Optional[float] = None  # end of an epoch whose evaluation overlaps the next one
         self._epoch_env_steps = 0
+        self._noise_free = False
 
     # -------------------------------------------------------------------------------------------------- setup
     def prepare(self, resume: bool) -> None:
@@ -162,6 +163,7 @@ class LearningCore:
         self.epoch_updates = []
         self._epoch_env_steps = 0
         self._epoch_start = time.perf_counter()
+        self._draw_episode_noise()  # every epoch starts a training episode
         if self._uncounted_since is not None:  # waiting for an overlapped evaluation, checkpoints: the run's time
             self.wall_time += self._epoch_start - self._uncounted_since
             self._uncounted_since = None
@@ -173,8 +175,16 @@ class LearningCore:
         if self.env_steps < a.start_steps:
             self.policy.observe(obs)
             return self.explore_rng.uniform(-1.0, 1.0, self.learner.action_dim).astype(np.float32)
+        if self._noise_free:
+            return np.clip(self.policy.act(obs), -1.0, 1.0).astype(np.float32)
         noise = self.explore_rng.normal(0.0, a.exploration_std(self.env_steps), self.learner.action_dim)
         return np.clip(self.policy.act(obs) + noise, -1.0, 1.0).astype(np.float32)
+
+    def _draw_episode_noise(self) -> None:
+        """Whether the training episode now starting is played without noise (``noise_free_episodes``); no draw
+        when the share is 0, so that runs without it keep their exploration stream."""
+        share = self.config.noise_free_episodes
+        self._noise_free = bool(share > 0.0 and self.explore_rng.random() < share)
 
     def add_transition(self, obs: np.ndarray, action: np.ndarray, reward: float, next_obs: np.ndarray,
                        terminated: bool, truncated: bool) -> None:
@@ -191,6 +201,7 @@ class LearningCore:
         """A training episode ended with ``outcome`` ('goal', 'collision' or 'timeout')."""
         self._train_outcomes.append(outcome)
         self.recent_outcomes.append(outcome)
+        self._draw_episode_noise()
 
     def _update(self) -> None:
         sample = self.replay.sample(self.agent_config.batch_size, self.learner.history_length, self.replay_rng)
