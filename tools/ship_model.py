@@ -39,9 +39,9 @@ def success_rate(checkpoint: str, world: str, seed: int, episodes: int = EPISODE
 
 
 def warm_start_cost(config: dict, models: str) -> dict:
-    """For a run started from a shipped model (``trainer.init_from``): that model and the training cost in all,
-    its MANIFEST's env steps and wall time added to the run's (the run's own figures stay ``env_steps`` and
-    ``wall_time_s``)."""
+    """For a run started from another checkpoint (``trainer.init_from``): which one, and for a shipped model its
+    MANIFEST's env steps and wall time, the cost that came before this run's own ``env_steps`` and
+    ``wall_time_s``."""
     init = config.get("init_checkpoint")
     if not init:
         return {}
