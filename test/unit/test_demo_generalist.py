@@ -29,6 +29,8 @@ def test_the_paper_model_and_the_generalist_play_the_same_validation_world(tmp_p
     assert set(metrics) == {"td3", "td3@generalist"}
     assert all(metrics[a][world]["n_episodes"] == 2 for a in metrics)
     assert (out / "worlds" / (world + ".yaml")).exists()
+    assert (out / ("trajectories_%s.png" % world)).exists()  # both models on one map
+    assert not list(out.glob("trajectories_td3_vs_gru_attention_td3_*"))  # two TD3s are not the paper's pair
     run = json.loads((out / "run.json").read_text())
     assert len(run["agents"]) == 2 and (out / "report.md").exists()
     assert os.path.samefile(run["agents"][0]["checkpoint"], os.path.join(REPO_ROOT, "models", "td3", "checkpoints",

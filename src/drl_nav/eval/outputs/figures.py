@@ -96,7 +96,11 @@ def overlay_figures(out: str, world: World, per_agent: Mapping[str, Sequence[Epi
         image = draw_episode_figure(world, styles, "All agents in %s, %s" % (world.name, what), goal_tolerance,
                                     robot_radius)
         written.append(save_png(image, os.path.join(out, "trajectories_%s.png" % world.name)))
-    pair = [s for a, s in zip([a for a in agents if first(a) is not None], styles) if a.kind in PAIR_KINDS]
+    by_kind: Dict[str, PathStyle] = {}  # one model of each kind, the plain-named one (two TD3s are no pair)
+    for agent, style in zip([a for a in agents if first(a) is not None], styles):
+        if agent.kind not in by_kind or agent.name == agent.kind:
+            by_kind[agent.kind] = style
+    pair = [by_kind[kind] for kind in PAIR_KINDS if kind in by_kind]
     if len(pair) == 2:
         image = draw_episode_figure(world, pair, "TD3 vs GRU-Attention TD3 in %s, %s" % (world.name, what),
                                     goal_tolerance, robot_radius)
