@@ -162,6 +162,11 @@ def shipped_models() -> List[str]:
     return [os.path.normpath(shipped_model_dir(n)) for n in names if checkpoint_in(shipped_model_dir(n))]
 
 
+def _barn_worlds_extra(barn_worlds: Optional[str]) -> dict:
+    """``--barn-worlds`` as the generalization suite's setting (none: no BARN); {} when not given."""
+    return {} if barn_worlds is None else {"barn_worlds": barn_worlds}
+
+
 def cmd_experiment(args: argparse.Namespace) -> int:
     from .experiment import ExperimentError, run_experiment
 
@@ -169,7 +174,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         run_experiment([a for a in args.agents.split(",") if a], [int(s) for s in args.seeds.split(",") if s],
                        args.out, worlds=args.world, epochs=args.epochs, epoch_steps=args.epoch_steps,
                        config_path=args.config, episodes=args.episodes, jobs=args.jobs, backend=args.backend,
-                       ray_address=args.ray_address, retries=args.retries, progress=not args.no_progress)
+                       ray_address=args.ray_address, retries=args.retries, progress=not args.no_progress,
+                       suite=args.suite, suite_extra=_barn_worlds_extra(args.barn_worlds))
     except ExperimentError as error:
         print("python -m drl_nav experiment: %s" % error, file=sys.stderr)
         return 1
@@ -340,6 +346,11 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--episodes", type=positive_int, default=None,
                     help="evaluation episodes per world (default: protocol)")
     ex.add_argument("--config", default=None, help="recipe YAML, as for train")
+    ex.add_argument("--suite", choices=("generalization",), default=None,
+                    help="evaluate each run on the generalization suite instead of --world (--episodes: per "
+                         "generated world, default 4)")
+    ex.add_argument("--barn-worlds", default=None,
+                    help="--suite generalization: BARN worlds (all, validation, 1-50, none; default all)")
     ex.add_argument("--jobs", type=non_negative_int, default=0, help=JOBS_HELP)
     ex.add_argument("--out", required=True, help="experiment directory (runs resume if present)")
     ex.add_argument("--backend", choices=("auto", "ray", "local"), default="auto",

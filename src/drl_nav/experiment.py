@@ -2,8 +2,12 @@
 
     DIR/runs/<agent>/seed_<S>/        one training run each (``python -m drl_nav train``)
     DIR/eval/seed_<S>/<agent>/        the evaluation of that run (``python -m drl_nav evaluate``)
-    DIR/experiment.json, .md          per agent and world: mean and sd over seeds of each metric, and the jobs
-                                      that failed (named, never silently left out)
+    DIR/experiment.json, .md          per agent and world: mean and sd over seeds of each metric, what each run
+                                      cost (epochs, env steps, wall time), and the jobs that failed (named,
+                                      never silently left out)
+
+With ``suite="generalization"`` each run is evaluated on the generalization suite instead of ``worlds``: the
+table's worlds are then its families, ``overall``, the paper's worlds and ``barn``.
 
 The (agent, seed) jobs run on a backend: ``ray`` (default where Ray is installed: an embedded local Ray with one
 job per core, or a cluster with ``ray_address`` / ``RAY_ADDRESS``; :mod:`drl_nav.experiment_ray`) or ``local``
@@ -15,7 +19,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
-from typing import Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -26,10 +30,13 @@ from .experiment_jobs import (  # noqa: F401  (cached_metrics: re-exported)
     evaluate_job,
     run_progress,
     train_job,
+    training_cost,
 )
 from .experiment_progress import DONE, EVALUATING, FAILED, TRAINING, ExperimentProgress
 
 SUMMARY_METRICS = ("success_rate", "collision_rate", "timeout_rate", "mean_return", "mean_steps", "spl")
+EXPERIMENT_SUITES = ("generalization",)
+"""Suites an experiment can evaluate on (their summaries are {agent: {family or world: metrics}})."""
 BACKENDS = ("auto", "ray", "local")
 """``auto``: Ray when it is installed, else local."""
 
@@ -43,23 +50,28 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
                    config_path: Optional[str] = None, episodes: Optional[int] = None,
                    jobs: Optional[int] = 1, backend: str = "auto", ray_address: Optional[str] = None,
                    retries: int = 1, num_cpus: Optional[int] = None, progress: bool = True,
-                   print_table: bool = True) -> Dict[str, dict]:
+                   print_table: bool = True, suite: Optional[str] = None,
+                   suite_extra: Optional[Dict[str, Any]] = None) -> Dict[str, dict]:
     """Train each agent with each seed (resuming finished or interrupted runs), evaluate, aggregate.
 
     A run whose checkpoint was already evaluated with the same worlds and episodes is not evaluated again, so
     seeds and agents can be run by separate calls and aggregated by a last call over all of them.
     ``jobs``: worker processes of each evaluation on the local backend (0 or None: one per core; on Ray each
-    evaluation is one process).  ``retries``: how often Ray reruns a job whose worker died.  Raises
+    evaluation is one process).  ``suite``: evaluate on that named suite (``generalization``) instead of
+    ``worlds``, with ``suite_extra`` its settings and ``episodes`` its episodes per generated world.  ``retries``: how often Ray reruns a job whose worker died.  Raises
     :class:`ExperimentError` after writing the files if any job failed.
     """
     if backend not in BACKENDS:
         raise ValueError("backend must be one of %s, got '%s'" % (", ".join(BACKENDS), backend))
+    if suite is not None and suite not in EXPERIMENT_SUITES:
+        raise ValueError("experiment suites: %s; got '%s'" % (", ".join(EXPERIMENT_SUITES), suite))
     if backend == "auto":
         backend = "ray" if ray_address or importlib.util.find_spec("ray") is not None else "local"
     out = os.path.abspath(out)
     settings = ExperimentSettings(out=out, worlds=_absolute_worlds(worlds), epochs=epochs, epoch_steps=epoch_steps,
                                   config_path=os.path.abspath(config_path) if config_path else None,
-                                  episodes=episodes, eval_jobs=1 if backend == "ray" else (jobs or 0))
+                                  episodes=episodes, eval_jobs=1 if backend == "ray" else (jobs or 0),
+                                  suite=suite, suite_extra=dict(suite_extra or {}))
     job_list = [ExperimentJob(agent, int(seed)) for seed in seeds for agent in agents]
     display = ExperimentProgress([j.name for j in job_list], epochs=epochs, enabled=progress)
     try:
@@ -83,8 +95,9 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
     summary = summarise(per_seed)
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "experiment.json"), "w") as handle:
-        json.dump({"seeds": list(seeds), "agents": list(agents), "summary": summary, "failed": failed}, handle,
-                  indent=2)
+        json.dump({"seeds": list(seeds), "agents": list(agents), "suite": suite, "summary": summary,
+                   "training": {job.name: training_cost(job.run_dir(settings)) for job in job_list},
+                   "failed": failed}, handle, indent=2)
     text = format_summary(summary, seeds, failed)
     with open(os.path.join(out, "experiment.md"), "w") as handle:
         handle.write(text)

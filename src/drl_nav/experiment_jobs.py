@@ -10,7 +10,7 @@ import json
 import math
 import os
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Optional, Sequence
 
 from .agents.runlog import read_log_csv
@@ -34,6 +34,12 @@ class ExperimentSettings:
     """Evaluation episodes per world (None: the protocol's)."""
     eval_jobs: int = 1
     """Worker processes of each evaluation (0: one per core)."""
+    suite: Optional[str] = None
+    """Evaluate on this named suite instead of ``worlds`` (``generalization``: :mod:`drl_nav.eval.suites.generalization`,
+    whose families, ``overall``, paper worlds and ``barn`` become the table's worlds)."""
+    suite_extra: Dict[str, Any] = field(default_factory=dict)
+    """The suite's own settings (:class:`drl_nav.eval.suites.registry.SuiteOptions` ``extra``), e.g.
+    ``worlds_per_family`` or ``barn_worlds``."""
 
 
 @dataclass(frozen=True)
@@ -69,29 +75,52 @@ def evaluate_job(job: ExperimentJob, settings: ExperimentSettings) -> Dict[str, 
     from .eval.evaluate import evaluate
 
     run_dir, eval_dir = job.run_dir(settings), job.eval_dir(settings)
-    metrics = cached_metrics(eval_dir, [run_dir], settings.worlds, settings.episodes)
+    suite = (settings.suite, settings.suite_extra) if settings.suite else None
+    metrics = cached_metrics(eval_dir, [run_dir], settings.worlds, settings.episodes, suite)
     if metrics is None:
-        metrics = evaluate([run_dir], worlds=settings.worlds, episodes=settings.episodes, out=eval_dir,
-                           baseline=False, progress=False, print_table=False, jobs=settings.eval_jobs)
+        if settings.suite:
+            metrics = _run_suite(run_dir, eval_dir, settings)
+        else:
+            metrics = evaluate([run_dir], worlds=settings.worlds, episodes=settings.episodes, out=eval_dir,
+                               baseline=False, progress=False, print_table=False, jobs=settings.eval_jobs)
         with open(os.path.join(eval_dir, "evaluated.json"), "w") as handle:
-            json.dump(_eval_key([run_dir], settings.worlds, settings.episodes), handle)
+            json.dump(_eval_key([run_dir], settings.worlds, settings.episodes, suite), handle)
     return metrics
 
 
-def _eval_key(models: Sequence[str], worlds: str, episodes: Optional[int]) -> dict:
-    """What an evaluation depends on: the checkpoints (by modification time), the worlds and the episodes."""
+def _run_suite(run_dir: str, eval_dir: str, settings: ExperimentSettings) -> Dict[str, Any]:
+    """The run's best.pt on ``settings.suite`` (episodes per generated world: ``settings.episodes``); its
+    {agent: {family or world: metrics}} is also written to ``eval_dir/metrics.json``, as ``evaluate`` does."""
+    from .eval.suites.registry import SuiteOptions, run_suite
+
+    options = SuiteOptions(models=(run_dir,), out=eval_dir, runs=settings.episodes, baseline=False,
+                           jobs=settings.eval_jobs, progress=False, extra=dict(settings.suite_extra))
+    metrics = run_suite(str(settings.suite), options)
+    with open(os.path.join(eval_dir, "metrics.json"), "w") as handle:
+        json.dump(metrics, handle, indent=2)
+    return metrics
+
+
+def _eval_key(models: Sequence[str], worlds: str, episodes: Optional[int], suite: Any = None) -> dict:
+    """What an evaluation depends on: the checkpoints (by modification time), the worlds and the episodes, or
+    the suite and its settings."""
     stamps = {}
     for run_dir in models:
         path = os.path.join(run_dir, "checkpoints", "best.pt")
         stamps[run_dir] = os.path.getmtime(path) if os.path.exists(path) else None
-    return {"models": stamps, "worlds": worlds, "episodes": episodes}
+    key = {"models": stamps, "worlds": worlds, "episodes": episodes}
+    if suite is not None:
+        key["suite"] = [suite[0], dict(suite[1])]
+    return key
 
 
-def cached_metrics(eval_dir: str, models: Sequence[str], worlds: str, episodes: Optional[int]) -> Optional[dict]:
-    """The metrics of an earlier evaluation of exactly these checkpoints, worlds and episodes, else None."""
+def cached_metrics(eval_dir: str, models: Sequence[str], worlds: str, episodes: Optional[int],
+                   suite: Any = None) -> Optional[dict]:
+    """The metrics of an earlier evaluation of exactly these checkpoints, worlds and episodes (and suite, a
+    (name, settings) pair), else None."""
     try:
         with open(os.path.join(eval_dir, "evaluated.json")) as handle:
-            if json.load(handle) != _eval_key(models, worlds, episodes):
+            if json.load(handle) != json.loads(json.dumps(_eval_key(models, worlds, episodes, suite))):
                 return None
         with open(os.path.join(eval_dir, "metrics.json")) as handle:
             return json.load(handle)
@@ -113,6 +142,20 @@ def run_progress(run_dir: str) -> Dict[str, float]:
     if math.isnan(success):
         success = _float(last.get("success_rate"))
     return {"epoch": int(_float(last.get("epoch"), 0)), "success": success}
+
+
+def training_cost(run_dir: str) -> Dict[str, float]:
+    """What a run cost, from its ``log.csv``: ``epochs``, ``env_steps`` and ``wall_time_s`` (the trainer's own
+    clock, pauses of a stopped process included); empty before the first epoch."""
+    try:
+        rows = read_log_csv(os.path.join(run_dir, "log.csv"))
+    except (OSError, ValueError):
+        return {}
+    if not rows:
+        return {}
+    last = rows[-1]
+    return {"epochs": int(_float(last.get("epoch"), 0)), "env_steps": int(_float(last.get("env_steps"), 0)),
+            "wall_time_s": _float(last.get("wall_time_s"))}
 
 
 def _float(text: Any, default: float = float("nan")) -> float:
