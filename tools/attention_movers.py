@@ -12,6 +12,8 @@ states (oldest first) and the gap between the robot's footprint and the nearest 
 the ``--panels`` episodes in which a mover came closest (successful ones, and the closest
 failure): on top the weights (one column per step,
 newest state at the bottom), below the gap to the nearest mover (m) and the commanded v (m/s).
+It also prints the mean weight on the current state and on states older than 5 steps, over all
+steps and over those with a mover within 1 m.
 """
 from __future__ import annotations
 
@@ -111,6 +113,25 @@ def draw(episodes: Sequence[Dict[str, object]], world_name: str, path: str) -> s
     return path
 
 
+NEAR_M = 1.0
+"""A step counts as 'a mover near' when the nearest mover's gap is below this (m)."""
+
+
+def attention_summary(episodes: Sequence[Dict[str, object]]) -> str:
+    """Mean attention weight on the current state and on the states older than 0.5 s, over every step and over
+    the steps with a mover nearer than :data:`NEAR_M` (the figures behind the plot, in one line)."""
+    weights = np.concatenate([e["attention"] for e in episodes])
+    near = np.concatenate([e["gap"] for e in episodes]) < NEAR_M
+
+    def shares(rows: np.ndarray) -> str:
+        if len(rows) == 0:
+            return "no steps"
+        return "current %.2f, older than 5 steps %.2f (%d steps)" % (
+            rows[:, -1].mean(), rows[:, :-5].sum(axis=1).mean(), len(rows))
+
+    return "attention: all steps: %s; mover within %.1f m: %s" % (shares(weights), NEAR_M, shares(weights[near]))
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--model", default=os.path.join(REPO_ROOT, "models", "gru_attention_td3"))
@@ -130,6 +151,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     chosen = goals[: args.panels - 1] + failed[:1]
     chosen += sorted((e for e in episodes if not any(e is c for c in chosen)), key=gap)[: args.panels - len(chosen)]
     chosen.sort(key=lambda e: e["index"])
+    print(attention_summary(episodes))
     print("wrote %s" % draw(chosen, args.world, args.out))
     return 0
 
