@@ -198,7 +198,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     evaluate(models + ["dwa"], worlds="test1,test2,test3", record_bags=args.bags != 0, out=os.path.join(out, "eval"),
              progress=True, noise_sweep_episodes=args.noise_sweep, jobs=args.jobs,
              bag_episodes=None if args.bags < 0 else args.bags)
-    print("\n== 3. A generalist beside the paper's model, in a generated world neither trained in ==")
+    print("\n== 3. The generalists beside the paper's models, in a generated world none trained in ==")
     run_generalist_demo(os.path.join(out, "generalist"), jobs=args.jobs)
     bags = [os.path.join(d, f) for d, _, files in os.walk(out) for f in files if f.endswith(".bag")]
     size = sum(os.path.getsize(b) for b in bags) + sum(

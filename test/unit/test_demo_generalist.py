@@ -1,11 +1,11 @@
-"""make demo's generalist stage: the paper model and a generalist in a validation office world, or a clear skip."""
+"""make demo's generalist stage: the paper models and the generalists in a validation office world, or a clear skip."""
 from __future__ import annotations
 
 import json
 import os
 import shutil
 
-from drl_nav.demo_generalist import DEMO_FAMILY, run_generalist_demo
+from drl_nav.demo_generalist import DEMO_FAMILY, run_generalist_demo, shipped_generalists
 from drl_nav.eval.suites.generalization import validation_world_seeds
 from drl_nav.sim.families import TRAINING_SEEDS
 from ros_fixtures import REPO_ROOT
@@ -35,3 +35,11 @@ def test_the_paper_model_and_the_generalist_play_the_same_validation_world(tmp_p
     assert len(run["agents"]) == 2 and (out / "report.md").exists()
     assert os.path.samefile(run["agents"][0]["checkpoint"], os.path.join(REPO_ROOT, "models", "td3", "checkpoints",
                                                                          "best.pt"))  # the same agent's paper model
+
+
+def test_by_default_every_shipped_generalist_plays_beside_its_paper_model(tmp_path):
+    agents = shipped_generalists()
+    assert "td3" in agents  # models/generalist/td3 is shipped
+    metrics = run_generalist_demo(str(tmp_path / "demo"), episodes=1, jobs=1, max_steps=5)
+    expected = set(agents) | {agent + "@generalist" for agent in agents}
+    assert set(metrics) == expected
