@@ -128,16 +128,21 @@ def cached_metrics(eval_dir: str, models: Sequence[str], worlds: str, episodes: 
         return None
 
 
-def run_progress(run_dir: str) -> Dict[str, float]:
-    """How far a run has got from its ``log.csv``: ``epoch`` and ``success`` (the last epoch's selection
-    success, else R_epoch's); empty before the first epoch."""
+def _last_log_row(run_dir: str) -> Dict[str, Any]:
+    """The last row of the run's ``log.csv``; empty when it has none (or no readable file)."""
     try:
         rows = read_log_csv(os.path.join(run_dir, "log.csv"))
     except (OSError, ValueError):
         return {}
-    if not rows:
+    return rows[-1] if rows else {}
+
+
+def run_progress(run_dir: str) -> Dict[str, float]:
+    """How far a run has got from its ``log.csv``: ``epoch`` and ``success`` (the last epoch's selection
+    success, else R_epoch's); empty before the first epoch."""
+    last = _last_log_row(run_dir)
+    if not last:
         return {}
-    last = rows[-1]
     success = _float(last.get("select_success_rate"))
     if math.isnan(success):
         success = _float(last.get("success_rate"))
@@ -147,13 +152,9 @@ def run_progress(run_dir: str) -> Dict[str, float]:
 def training_cost(run_dir: str) -> Dict[str, float]:
     """What a run cost, from its ``log.csv``: ``epochs``, ``env_steps`` and ``wall_time_s`` (the trainer's own
     clock, pauses of a stopped process included); empty before the first epoch."""
-    try:
-        rows = read_log_csv(os.path.join(run_dir, "log.csv"))
-    except (OSError, ValueError):
+    last = _last_log_row(run_dir)
+    if not last:
         return {}
-    if not rows:
-        return {}
-    last = rows[-1]
     return {"epochs": int(_float(last.get("epoch"), 0)), "env_steps": int(_float(last.get("env_steps"), 0)),
             "wall_time_s": _float(last.get("wall_time_s"))}
 
