@@ -58,8 +58,9 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
     seeds and agents can be run by separate calls and aggregated by a last call over all of them.
     ``jobs``: worker processes of each evaluation on the local backend (0 or None: one per core; on Ray each
     evaluation is one process).  ``suite``: evaluate on that named suite (``generalization``) instead of
-    ``worlds``, with ``suite_extra`` its settings and ``episodes`` its episodes per generated world.  ``retries``: how often Ray reruns a job whose worker died.  Raises
-    :class:`ExperimentError` after writing the files if any job failed.
+    ``worlds``, with ``suite_extra`` its settings and ``episodes`` its episodes per generated world.
+    ``retries``: how often Ray reruns a job whose worker died.  Raises :class:`ExperimentError` after writing the
+    files if any job failed.
     """
     if backend not in BACKENDS:
         raise ValueError("backend must be one of %s, got '%s'" % (", ".join(BACKENDS), backend))

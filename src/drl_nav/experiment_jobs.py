@@ -35,8 +35,9 @@ class ExperimentSettings:
     eval_jobs: int = 1
     """Worker processes of each evaluation (0: one per core)."""
     suite: Optional[str] = None
-    """Evaluate on this named suite instead of ``worlds`` (``generalization``: :mod:`drl_nav.eval.suites.generalization`,
-    whose families, ``overall``, paper worlds and ``barn`` become the table's worlds)."""
+    """Evaluate on this named suite instead of ``worlds`` (``generalization``:
+    :mod:`drl_nav.eval.suites.generalization`, whose families, ``overall``, paper worlds and ``barn`` become the
+    table's worlds)."""
     suite_extra: Dict[str, Any] = field(default_factory=dict)
     """The suite's own settings (:class:`drl_nav.eval.suites.registry.SuiteOptions` ``extra``), e.g.
     ``worlds_per_family`` or ``barn_worlds``."""
