@@ -81,7 +81,7 @@ def table(metrics: Dict[str, Dict[str, dict]], pairs: Sequence[Tuple[str, str]])
 
 
 def chart(metrics: Dict[str, Dict[str, dict]], pairs: Sequence[Tuple[str, str]], path: str,
-          title: str = "Shipped (static-trained) models: left bar static, right bar with movers") -> str:
+          title: str = "Success and collisions: left bar static, right bar with movers") -> str:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -100,7 +100,8 @@ def chart(metrics: Dict[str, Dict[str, dict]], pairs: Sequence[Tuple[str, str]],
             ax.bar(x + offset, collision, 0.38, bottom=success, color="#fc9272" if world == static else "#de2d26",
                    label="collisions, %s" % what)
         ax.set_xticks(x)
-        ax.set_xticklabels([label(a).replace(" (", "\n(") for a in agents], fontsize=8)
+        ax.set_xticklabels([label(a).replace("Attention ", "Attention\n").replace(" (", "\n(") for a in agents],
+                           fontsize=8)
         ax.set_ylim(0, 105)
         ax.set_ylabel("% of episodes")
         ax.set_title("%s (static) vs %s (movers)" % (static, dynamic), fontsize=10)
