@@ -24,6 +24,7 @@ from .params import read_config
 from .readiness import announce_ready
 from .scan_fed_policy import ScanFedPolicy
 from .shared_limits import apply_limits, read_robot_limits
+from .shutdown import quiet_at_shutdown
 
 MODES = ("test", "train")
 BASELINE = "dwa"
@@ -127,10 +128,16 @@ class AgentNode:
         log = rospy.loginfo if self.config.log_episodes else rospy.logdebug
         log("agent_node: episode %d ended: %s after %d steps" % (msg.episode, msg.outcome, msg.steps))
         if self.config.episodes and self._episodes_done == self.config.episodes:
-            self.cmd_pub.publish(Twist())
+            with quiet_at_shutdown():
+                self.cmd_pub.publish(Twist())
             end_launch("agent_node", "%d episodes done" % self._episodes_done)
 
     def _on_state(self, msg) -> None:
+        with quiet_at_shutdown():
+            self._act_on(msg)
+
+    def _act_on(self, msg) -> None:
+        """Answer one NavState with a cmd_vel (a stop at an episode's end, if so configured)."""
         if msg.episode != self._episode or msg.step == 0:
             self._episode = msg.episode
             self.policy.reset()  # a new episode: forget the history

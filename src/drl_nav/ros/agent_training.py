@@ -26,6 +26,7 @@ from ..env.config import EnvConfig
 from .agent_node import wait_for_subscriber
 from .launch_end import EXIT_INTERRUPTED, end_launch, log_interrupted
 from .readiness import announce_ready
+from .shutdown import quiet_at_shutdown
 
 STOP_WAIT_S = 10.0
 """Wall seconds Ctrl-C waits for a state being handled (an epoch's checkpoints being written) to finish."""
@@ -97,11 +98,8 @@ class TrainingNode:
         self._publish(twist)
 
     def _publish(self, twist: Twist) -> None:
-        try:
+        with quiet_at_shutdown():  # Ctrl-C closed the topic while this state was handled: nothing to answer
             self.cmd.publish(twist)
-        except rospy.ROSException:  # Ctrl-C closed the topic while this state was handled: nothing to answer
-            if not is_shutdown_requested():
-                raise
 
     def _log_epoch(self, row) -> None:
         """The in-process trainer's epoch line (success of the last training episodes, the epoch's R_epoch)."""

@@ -39,6 +39,7 @@ from .env_sync import centre_float32_scan
 from .params import private_params
 from .readiness import ReadyWaiter, wait_until_subscribed
 from .shared_limits import apply_limits, read_robot_limits
+from .shutdown import quiet_at_shutdown
 
 NAV_STATE_SIZE = 24
 """Length of NavState.state (a fixed-size float32 array in the message)."""
@@ -106,20 +107,24 @@ class GazeboEnvNode(EnvOutputs):
     def _on_scan(self, msg) -> None:
         scan = centre_float32_scan(conv.msg_to_scan(msg))
         with self._lock:
-            self.core.on_scan(msg.header.stamp.to_nsec(), scan)
+            with quiet_at_shutdown():
+                self.core.on_scan(msg.header.stamp.to_nsec(), scan)
 
     def _on_odom(self, msg) -> None:
         pose, twist = conv.odometry_to_pose_twist(msg)
         with self._lock:
-            self.core.on_odom(msg.header.stamp.to_nsec(), pose, twist)
+            with quiet_at_shutdown():
+                self.core.on_odom(msg.header.stamp.to_nsec(), pose, twist)
 
     def _on_contact(self, msg) -> None:
         with self._lock:
-            self.core.on_contact(msg.header.stamp.to_nsec(), msg.in_contact)
+            with quiet_at_shutdown():
+                self.core.on_contact(msg.header.stamp.to_nsec(), msg.in_contact)
 
     def _on_goal(self, msg: PoseStamped) -> None:
         with self._lock:
-            self.core.on_goal(msg.header.stamp.to_nsec(), (msg.pose.position.x, msg.pose.position.y))
+            with quiet_at_shutdown():
+                self.core.on_goal(msg.header.stamp.to_nsec(), (msg.pose.position.x, msg.pose.position.y))
 
     # ----------------------------------------------------------------- core outputs (called under the lock)
     def nav_state(self, data: NavStateData) -> None:

@@ -24,6 +24,7 @@ from . import conversions as conv
 from .mover_msgs import mover_array_msg, mover_markers_msg
 from .params import read_config
 from .shared_limits import apply_limits, read_robot_limits
+from .shutdown import quiet_at_shutdown
 
 MODES = ("realtime", "lockstep")
 
@@ -127,7 +128,8 @@ class WorldNode:
             self._last_command_time = self.sim.time
             if self.config.lockstep:
                 touched = self.sim.step_control(v, omega)
-                self._publish_state(touched)
+                with quiet_at_shutdown():
+                    self._publish_state(touched)
             else:
                 self.sim.set_command(v, omega)
 
@@ -225,7 +227,8 @@ class WorldNode:
                 if self.sim.time - self._last_command_time > self.config.watchdog_timeout:
                     self.sim.set_command(0.0, 0.0)  # command watchdog
                 self.sim.tick()
-                self._publish_state(self.sim.in_contact)
+                with quiet_at_shutdown():
+                    self._publish_state(self.sim.in_contact)
             next_tick += period
             delay = next_tick - time.monotonic()
             if delay > 0:
