@@ -7,9 +7,9 @@
      set as in docs/ros_usage.md). Odometry is taken as the map-frame pose: start each run where the
      odometry frame should be, or feed a localised odometry. -->
 <launch>
-  <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3."/>
+  <arg name="agent" default="" doc="td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused); empty: the agent that model's checkpoint holds."/>
   <arg name="robot" default="r1" doc="Namespace of the robot's topics (cmd_vel, nav_state, episode_result...): r1 gives /r1/cmd_vel."/>
-  <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
+  <arg name="model" default="" doc="Checkpoint .pt, a model directory (its checkpoints/best.pt) or a shipped model's name (td3, generalist/gru_td3...); empty: the shipped model of `agent` (gru_attention_td3's if agent is empty too)."/>
   <arg name="scan" default="/scan" doc="The robot's sensor_msgs/LaserScan topic (a 180 degree front scan, as the simulator's)."/>
   <arg name="odom" default="/odom" doc="The robot's nav_msgs/Odometry topic (e.g. /RosAria/pose for RosAria)."/>
   <arg name="cmd_vel" default="/cmd_vel" doc="The robot's geometry_msgs/Twist command topic (e.g. /RosAria/cmd_vel)."/>

@@ -11,8 +11,8 @@
 <launch>
   <arg name="world" default="test1" doc="test1, test2, test3 (or train), or a path to a world YAML."/>
   <arg name="robot" default="r1" doc="Namespace of the robot's topics (cmd_vel, nav_state, episode_result...): r1 gives /r1/cmd_vel."/>
-  <arg name="agent" default="gru_attention_td3" doc="td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused), or dwa: the DWA baseline (no model)."/>
-  <arg name="model" default="$(find drl_nav)/models/$(arg agent)" doc="Checkpoint .pt, or a model directory (its checkpoints/best.pt); default: the shipped model of `agent`."/>
+  <arg name="agent" default="" doc="td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused), or dwa: the DWA baseline (no model); empty: the agent that model's checkpoint holds."/>
+  <arg name="model" default="" doc="Checkpoint .pt, a model directory (its checkpoints/best.pt) or a shipped model's name (td3, generalist/gru_td3...); empty: the shipped model of `agent` (gru_attention_td3's if agent is empty too)."/>
   <arg name="dwa" default="{}" doc="agent:=dwa: YAML mapping of DWA settings (drl_nav.baselines.DWAConfig fields), e.g. {safety_margin: 0.15}; {} = the defaults."/>
   <arg name="episodes" default="10" doc="Episodes to run, then the launch ends; 0 = run until Ctrl-C."/>
   <arg name="mode" default="realtime" doc="realtime: the world ticks on a timer (watchable); lockstep: each command advances one control period (fast)."/>
@@ -67,10 +67,10 @@
   </node>
 
   <!-- rosbag record of the run's topics, resolved in this namespace (a namespaced run records its own,
-       as /run_a/scan...; at the top level /scan, /r1/cmd_vel...); bag names: <agent>_<date>.bag. -->
+       as /run_a/scan...; at the top level /scan, /r1/cmd_vel...); bag names: <agent>_<date>.bag, the model's name when agent is empty. -->
   <node if="$(arg record)" pkg="drl_nav" type="bag_recorder" name="recorder" output="screen" clear_params="true">
     <param name="bag_dir" value="$(arg bag_dir)"/>
-    <param name="prefix" value="$(arg agent)"/>
+    <param name="prefix" value="$(eval arg('agent') or (arg('model').rstrip('/').split('/')[-1].replace('.pt', '') if arg('model') else 'gru_attention_td3'))"/>
     <rosparam param="topics" subst_value="true">[scan, odom, $(arg robot)/cmd_vel, /tf, /tf_static, $(arg robot)/nav_state, $(arg robot)/episode_result, goal, map, /clock, movers, movers/ground_truth]</rosparam>
   </node>
 </launch>

@@ -5,8 +5,9 @@ A model is named by
   - a checkpoint file (``.pt``): used as it is;
   - a model or run directory (``models/td3``, a ``train --out DIR``): its ``checkpoints/best.pt``, else
     ``checkpoints/last.pt``;
-  - the name of a shipped model (``td3``, ``gru_td3``, ``gru_attention_td3``) where no such path exists: the
-    package's ``models/<name>``.
+  - the name of a shipped model (``td3``, ``gru_td3``, ``gru_attention_td3``, ``generalist/td3``...) where
+    no such path exists: the package's ``models/<name>`` (so a launch whose working directory is ROS_HOME
+    finds them too).
 
 Imports neither torch nor rospy, so it serves the DWA-only evaluation and the nodes alike.
 """
@@ -47,7 +48,7 @@ def resolve_checkpoint(model: str, what: str = "model") -> str:
     path = os.path.expanduser(model)
     if os.path.isfile(path):
         return path
-    if not os.path.exists(path) and os.sep not in model and os.path.isdir(shipped_model_dir(model)):
+    if not os.path.exists(path) and not os.path.isabs(path) and os.path.isdir(shipped_model_dir(model)):
         path = shipped_model_dir(model)
     if os.path.isdir(path):
         found = checkpoint_in(path)

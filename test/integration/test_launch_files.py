@@ -33,8 +33,8 @@ def gru_att_model(tmp_path_factory):
     from drl_nav.agents.config import AgentConfig
     from drl_nav.agents.td3 import TD3
 
-    model_dir = tmp_path_factory.mktemp("model")
-    (model_dir / "checkpoints").mkdir()
+    model_dir = tmp_path_factory.mktemp("models") / "gru_attention_td3"
+    (model_dir / "checkpoints").mkdir(parents=True)
     TD3(AgentConfig(agent="gru_attention_td3"), 24, 2, seed=0).save(str(model_dir / "checkpoints" / "best.pt"))
     return str(model_dir)
 
@@ -144,6 +144,34 @@ def test_test_launch_runs_its_episodes_records_them_and_ends(roscore, tmp_path, 
     for topic in ("/scan", "/odom", "/r1/cmd_vel", "/tf", "/tf_static", "/r1/nav_state", "/goal", "/map", "/clock"):
         assert counts.get(topic, 0) > 0, (topic, counts)
     assert counts["/r1/episode_result"] == 2
+
+
+def test_test_launch_takes_the_agent_from_the_checkpoint_when_agent_is_not_given(roscore, tmp_path):
+    from drl_nav.agents.config import AgentConfig
+    from drl_nav.agents.td3 import TD3
+
+    (tmp_path / "run" / "checkpoints").mkdir(parents=True)
+    TD3(AgentConfig(agent="gru_td3"), 24, 2, seed=0).save(str(tmp_path / "run" / "checkpoints" / "best.pt"))
+    launch = roscore.launch("test.launch", dict(world="test2", mode="lockstep", max_steps=10, episodes=1,
+                                                model=tmp_path / "run"))
+    try:
+        assert launch.wait(timeout=90) == 0, launch.output()[-4000:]
+    except subprocess.TimeoutExpired:
+        raise AssertionError("test.launch without agent:= did not end after its episode\n" + roscore.logs()) from None
+    log = launch.output()
+    assert "agent_node: gru_td3 policy from %s" % (tmp_path / "run" / "checkpoints" / "best.pt") in log, log[-4000:]
+    assert "agent_node: finished: 1 episodes done" in log, log[-4000:]
+
+
+def test_bags_are_named_after_the_agent_else_the_model():
+    def prefix(*args):
+        return dump_params("test.launch", "record:=true", *args)["/recorder/prefix"]
+
+    assert prefix() == "gru_attention_td3"
+    assert prefix("agent:=td3") == "td3"
+    assert prefix("model:=generalist/gru_td3") == "gru_td3"
+    assert prefix("model:=/data/runs/seed_1/checkpoints/best.pt") == "best"
+    assert prefix("agent:=gru_td3", "model:=/data/runs/seed_1/") == "gru_td3"
 
 
 def test_test_launch_verbose_false_logs_no_episode_at_info(roscore, gru_att_model):

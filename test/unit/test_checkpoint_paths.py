@@ -50,6 +50,14 @@ def test_a_shipped_models_name_resolves_to_its_best_checkpoint_unless_a_path_of_
     assert resolve_checkpoint("td3") == os.path.join("td3", "checkpoints", "last.pt")
 
 
+def test_a_shipped_generalists_name_resolves_from_any_working_directory(tmp_path, monkeypatch):
+    name = os.path.join("generalist", "gru_td3")
+    if not os.path.isfile(os.path.join(shipped_model_dir(name), "checkpoints", "best.pt")):
+        pytest.skip("no shipped generalist gru_td3 model")
+    monkeypatch.chdir(tmp_path)
+    assert resolve_checkpoint(name) == os.path.join(shipped_model_dir(name), "checkpoints", "best.pt")
+
+
 def test_resolving_imports_neither_torch_nor_rospy():
     code = ("import sys; from drl_nav.checkpoint_paths import resolve_checkpoint; "
             "print([m for m in ('torch', 'rospy') if m in sys.modules])")

@@ -29,6 +29,8 @@ from .shutdown import quiet_at_shutdown
 MODES = ("test", "train")
 BASELINE = "dwa"
 """The ``~agent`` that runs the DWA baseline (test mode, no ``~model``)."""
+DEFAULT_AGENT = "gru_attention_td3"
+"""The agent an empty ``~agent`` trains (train mode), and whose shipped model an empty ``~model`` runs."""
 
 
 @dataclass
@@ -37,12 +39,14 @@ class AgentNodeConfig:
 
     mode: str = "test"
     """``test``: run a checkpoint without noise; ``train``: learn online (exploration, replay, updates)."""
-    agent: str = "gru_attention_td3"
-    """Expected agent: td3, gru_td3 or gru_attention_td3 (a checkpoint of another agent is refused), or dwa (the
-    DWA baseline on the scan and state, test mode, no ``~model``)."""
+    agent: str = ""
+    """td3, gru_td3 or gru_attention_td3 (test mode: a checkpoint of another agent is refused), or dwa (the DWA
+    baseline on the scan and state, test mode, no ``~model``); empty: the agent that ``~model``'s checkpoint
+    holds (test mode), gru_attention_td3 (train mode)."""
     model: str = ""
     """Checkpoint file (``.pt``), model directory (its ``checkpoints/best.pt``, else ``last.pt``) or a shipped
-    model's name (see :mod:`drl_nav.checkpoint_paths`), test mode; unused by ``~agent dwa``."""
+    model's name (see :mod:`drl_nav.checkpoint_paths`), test mode; empty: the shipped model of ``~agent``
+    (gru_attention_td3's when ``~agent`` is empty too); unused by ``~agent dwa``."""
     episodes: int = 0
     """End the launch (as Ctrl-C would; only this node under rosrun) after this many episodes; 0 = never."""
     log_episodes: bool = True
@@ -79,6 +83,8 @@ class AgentNodeConfig:
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
+        if self.mode == "train" and not self.agent:
+            self.agent = DEFAULT_AGENT
 
 
 def wait_for_subscriber(publisher: rospy.Publisher) -> None:
@@ -172,8 +178,8 @@ def main() -> None:
     Publishes: cmd_vel (geometry_msgs/Twist): linear.x = (a0 + 1) / 2 m/s (capped at ~max_speed),
       angular.z = a1 rad/s; attention (std_msgs/Float32MultiArray): GRU-Att's weights over the history;
       agent_ready (std_msgs/String, latched): the policy is loaded and every topic connected.
-    Params: ~mode (test|train, "test"), ~agent (str, "gru_attention_td3"), ~model (checkpoint .pt or
-      model dir, test mode), ~episodes (int: end the launch after this many; 0 = never), ~log_episodes (bool,
+    Params: ~mode (test|train, "test"), ~agent (str, "": the checkpoint's), ~model (checkpoint .pt,
+      model dir or shipped model's name, test mode; "": the shipped model of ~agent), ~episodes (int: end the launch after this many; 0 = never), ~log_episodes (bool,
       true: each finished episode at INFO; false: at DEBUG), ~max_speed (m/s, 1.0),
       ~env (dict of EnvConfig overrides), ~dwa (dict of DWAConfig overrides, ~agent dwa; {} = the defaults);
       robot_limits (parent namespace, see drl_nav.ros.shared_limits):
@@ -197,10 +203,9 @@ def main() -> None:
             policy = ScanFedPolicy(DWAPolicy(dwa_config, env_config))
             checkpoint = "the DWA baseline" + (" (~dwa %s)" % config.dwa if config.dwa else "")
         else:
-            if not config.model:
-                raise ConfigError("~model is required in test mode (a checkpoint .pt or a model directory)")
-            checkpoint = resolve_checkpoint(config.model, "~model")
-            policy = HistoryPolicy.from_checkpoint(checkpoint, config.agent)
+            checkpoint = resolve_checkpoint(config.model or config.agent or DEFAULT_AGENT, "~model")
+            policy = HistoryPolicy.from_checkpoint(checkpoint, config.agent or None)
+            config.agent = policy.learner.agent
     except (CheckpointError, ConfigError, ValueError) as exc:
         rospy.logfatal("agent_node: %s" % exc)
         sys.exit(1)
