@@ -179,8 +179,9 @@ def main() -> None:
       angular.z = a1 rad/s; attention (std_msgs/Float32MultiArray): GRU-Att's weights over the history;
       agent_ready (std_msgs/String, latched): the policy is loaded and every topic connected.
     Params: ~mode (test|train, "test"), ~agent (str, "": the checkpoint's), ~model (checkpoint .pt,
-      model dir or shipped model's name, test mode; "": the shipped model of ~agent), ~episodes (int: end the launch after this many; 0 = never), ~log_episodes (bool,
-      true: each finished episode at INFO; false: at DEBUG), ~max_speed (m/s, 1.0),
+      model dir or shipped model's name, test mode; "": the shipped model of ~agent), ~episodes (int: end
+      the launch after this many; 0 = never), ~log_episodes (bool, true: each finished episode at INFO;
+      false: at DEBUG), ~max_speed (m/s, 1.0),
       ~env (dict of EnvConfig overrides), ~dwa (dict of DWAConfig overrides, ~agent dwa; {} = the defaults);
       robot_limits (parent namespace, see drl_nav.ros.shared_limits):
       v_max and omega_max shared with world_node and gazebo_env (a different ~env/v_max is an error).
