@@ -2,6 +2,8 @@
 and bag_recorder's name resolution and rosbag command (no shell, resolved names)."""
 from __future__ import annotations
 
+import os
+
 import pytest
 
 pytest.importorskip("rosgraph")
@@ -103,3 +105,13 @@ def test_run_launch_makes_relative_file_arguments_absolute(tmp_path):
     assert absolute_path_args(args, str(tmp_path)) == [
         "model:=%s/models/td3" % tmp_path, "out:=%s/runs/a" % tmp_path, "bag_dir:=%s/my bags" % tmp_path,
         "world:=test2", "world:=%s/worlds/mine.yaml" % tmp_path, "model:=/abs/m.pt", "episodes:=5", "rviz:=true"]
+
+
+def test_run_launch_leaves_a_shipped_models_name_alone_unless_such_a_path_exists_here(tmp_path):
+    from drl_nav.checkpoint_paths import shipped_model_dir
+
+    if not os.path.isdir(shipped_model_dir("generalist/td3")):
+        pytest.skip("no shipped generalist td3 model")
+    assert absolute_path_args(["model:=generalist/td3"], str(tmp_path)) == ["model:=generalist/td3"]
+    (tmp_path / "generalist" / "td3").mkdir(parents=True)
+    assert absolute_path_args(["model:=generalist/td3"], str(tmp_path)) == ["model:=%s/generalist/td3" % tmp_path]

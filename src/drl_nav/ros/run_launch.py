@@ -8,7 +8,8 @@ and otherwise 1, with one last line on stderr naming the node, its exit status a
 130 after Ctrl-C, to this command or to roslaunch alone (a node then logs ``NODE: interrupted: ...``, see
 :mod:`drl_nav.ros.launch_end`), and 124 after ``--timeout``.
 Relative paths in ``model``, ``out``, ``bag_dir`` and ``world`` are taken from the current directory
-(roslaunch alone takes them from ROS_HOME, its nodes' working directory).
+(roslaunch alone takes them from ROS_HOME, its nodes' working directory); a shipped model's name
+(``model:=generalist/td3``) stays a name where no such path exists here.
 """
 from __future__ import annotations
 
@@ -21,6 +22,8 @@ import sys
 import threading
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
+
+from ..checkpoint_paths import shipped_model_dir
 
 PACKAGE = "drl_nav"
 DIED = re.compile(r"process has died \[pid \d+, exit code (-?\d+)")
@@ -94,17 +97,27 @@ PATH_ARGS = ("model", "out", "bag_dir", "world")
 def absolute_path_args(launch_args: List[str], cwd: str) -> List[str]:
     """``model:=models/td3`` -> ``model:=/abs/models/td3`` (relative to ``cwd``); ``world:=test2`` (a name) stays.
 
-    ``model``, ``out`` and ``bag_dir`` are always paths; ``world`` only when it names an existing file.
+    ``out`` and ``bag_dir`` are always paths; ``world`` only when it names an existing file; ``model`` unless
+    it names a shipped model (``generalist/td3``) and no such path exists here.
     """
     out = []
     for arg in launch_args:
         name, sep, value = arg.partition(":=")
         if sep and name in PATH_ARGS and value:
             path = os.path.expanduser(value)
-            if not os.path.isabs(path) and (name != "world" or os.path.isfile(os.path.join(cwd, path))):
+            if not os.path.isabs(path) and _is_local_path(name, os.path.join(cwd, path), value):
                 arg = "%s:=%s" % (name, os.path.normpath(os.path.join(cwd, path)))
         out.append(arg)
     return out
+
+
+def _is_local_path(name: str, path: str, value: str) -> bool:
+    """Whether launch argument ``name``'s ``value`` (``path`` from here) is a path rather than a name."""
+    if name == "world":
+        return os.path.isfile(path)
+    if name == "model":
+        return os.path.exists(path) or not os.path.isdir(shipped_model_dir(value))
+    return True
 
 
 def roslaunch_command(target: str, launch_args: List[str]) -> List[str]:
