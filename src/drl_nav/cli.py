@@ -307,7 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
     ev = sub.add_parser("evaluate", help="the paper's test protocol, metrics, figures and rosbags")
     ev.add_argument("--model", action="append", required=True,
                     help="a model directory (models/td3, a train --out DIR), a checkpoint .pt, a shipped model's name "
-                         "(td3, gru_td3, gru_attention_td3), or 'dwa'; repeatable")
+                         "(td3, gru_td3, gru_attention_td3, generalist/td3...), or 'dwa'; repeatable")
     ev.add_argument("--world", default="test1,test2,test3", help="comma-separated worlds or world YAML paths")
     ev.add_argument("--episodes", type=positive_int, default=None, help="episodes per world (default: the protocol's)")
     ev.add_argument("--seed", type=non_negative_int, default=20000, help="reset seed of episode 0 (default 20000)")
