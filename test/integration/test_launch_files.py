@@ -27,18 +27,6 @@ NODE_CONFIG = {"world_node": "world.yaml", "gazebo_env": "env.yaml", "agent_node
 EPISODE_LINE = re.compile(r"\[INFO\] [^\n]*(gazebo_env: episode \d+|world_node: reset \d+ in|agent_node: episode \d+)")
 
 
-@pytest.fixture(scope="module")
-def gru_att_model(tmp_path_factory):
-    """An untrained GRU-Attention TD3 in a model directory (checkpoints/best.pt), as a shipped model is laid out."""
-    from drl_nav.agents.config import AgentConfig
-    from drl_nav.agents.td3 import TD3
-
-    model_dir = tmp_path_factory.mktemp("models") / "gru_attention_td3"  # bags are named after it (no agent:=)
-    (model_dir / "checkpoints").mkdir(parents=True)
-    TD3(AgentConfig(agent="gru_attention_td3"), 24, 2, seed=0).save(str(model_dir / "checkpoints" / "best.pt"))
-    return str(model_dir)
-
-
 def probe(roscore, *args, timeout=90.0):
     result = roscore.run([sys.executable, PROBE] + [str(a) for a in args], timeout=timeout, check=False)
     assert result.returncode == 0, result.stderr[-3000:] + roscore.logs()

@@ -18,18 +18,6 @@ RESULT = re.compile(r"gazebo_env: episode (\d+): (\w+) after (\d+) steps, return
                     r"([\d.]+) s")
 
 
-@pytest.fixture(scope="module")
-def gru_att_model(tmp_path_factory):
-    """An untrained GRU-Attention TD3 as a model directory (checkpoints/best.pt)."""
-    from drl_nav.agents.config import AgentConfig
-    from drl_nav.agents.td3 import TD3
-
-    model_dir = tmp_path_factory.mktemp("models") / "gru_attention_td3"  # bags are named after it (no agent:=)
-    (model_dir / "checkpoints").mkdir(parents=True)
-    TD3(AgentConfig(agent="gru_attention_td3"), 24, 2, seed=0).save(str(model_dir / "checkpoints" / "best.pt"))
-    return str(model_dir)
-
-
 def poll(predicate, timeout, what):
     deadline = time.monotonic() + timeout
     while not predicate():
