@@ -176,3 +176,37 @@ def test_run_launch_exits_non_zero_when_a_node_fails_and_zero_after_its_episodes
                       "max_steps:=5", "episodes:=1")
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr
     assert "agent_node: finished: 1 episodes done" in done.stdout and "REQUIRED" not in done.stdout
+
+
+def node_pid(roscore, node):
+    from xmlrpc.client import ServerProxy
+
+    code, message, pid = ServerProxy(roscore.wait_for_node(node, timeout=60)).getPid("/pytest")
+    assert code == 1, message
+    return pid
+
+
+def is_alive(pid):
+    """The process runs (an exited one whose parent has not reaped it yet is a zombie, state Z)."""
+    try:
+        with open("/proc/%d/stat" % pid) as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
+    except FileNotFoundError:
+        return False
+
+
+def test_the_nodes_shut_down_when_their_roslaunch_is_killed(roscore, gru_att_model):
+    """roslaunch killed (SIGKILL: it cannot stop its nodes) must not leave them waiting on a dead launch."""
+    import os
+    import signal
+
+    launch = roscore.launch("test.launch", dict(world="test2", model=gru_att_model, mode="lockstep", episodes=0))
+    pids = {node: node_pid(roscore, node) for node in ("/world_node", "/gazebo_env", "/agent_node")}
+    assert all(is_alive(pid) for pid in pids.values()), pids
+    os.kill(launch.pid, signal.SIGKILL)  # roslaunch alone: each node runs in a process group of its own
+    try:
+        poll(lambda: not any(is_alive(pid) for pid in pids.values()), 20, "the nodes to exit: %s" % pids)
+    finally:  # a failure must not leave them running either
+        for pid in filter(is_alive, pids.values()):
+            os.kill(pid, signal.SIGKILL)
+    assert "roslaunch (pid %d) has exited; shutting down" % launch.pid in launch.output(), launch.output()[-3000:]

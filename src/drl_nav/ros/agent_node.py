@@ -24,7 +24,7 @@ from .params import read_config
 from .readiness import announce_ready
 from .scan_fed_policy import ScanFedPolicy
 from .shared_limits import apply_limits, read_robot_limits
-from .shutdown import quiet_at_shutdown
+from .shutdown import quiet_at_shutdown, shutdown_when_launcher_exits
 
 MODES = ("test", "train")
 BASELINE = "dwa"
@@ -187,6 +187,7 @@ def main() -> None:
       v_max and omega_max shared with world_node and gazebo_env (a different ~env/v_max is an error).
     """
     rospy.init_node("agent_node")
+    shutdown_when_launcher_exits()
     try:
         config = read_config(AgentNodeConfig)
         env = apply_limits(read_robot_limits(), config.env, {"v_max": "v_max", "omega_max": "omega_max"},

@@ -39,7 +39,7 @@ from .env_sync import centre_float32_scan
 from .params import private_params
 from .readiness import ReadyWaiter, wait_until_subscribed
 from .shared_limits import apply_limits, read_robot_limits
-from .shutdown import quiet_at_shutdown
+from .shutdown import quiet_at_shutdown, shutdown_when_launcher_exits
 
 NAV_STATE_SIZE = 24
 """Length of NavState.state (a fixed-size float32 array in the message)."""
@@ -323,6 +323,7 @@ def main() -> None:
       ~sync_tolerance e.g. 0.05, remap scan/odom to the robot's topics, goals from rviz's 2D Nav Goal.
     """
     rospy.init_node("gazebo_env")
+    shutdown_when_launcher_exits()
     try:
         config, env_config, max_steps = load_config()
         node = GazeboEnvNode(config, env_config, max_steps)

@@ -1,11 +1,20 @@
-"""Ctrl-C closes a node's topics while one of its callbacks may still be publishing."""
+"""How a node ends: Ctrl-C while a callback may still be publishing, and a launcher that exits first."""
 from __future__ import annotations
 
+import os
+import sys
+import threading
+import time
 from contextlib import contextmanager
-from typing import Iterator
+from typing import Iterator, List, Optional
 
 import rospy
 from rospy.core import is_shutdown_requested
+
+from . import STARTED_BY
+
+#: Seconds between two looks at the node's parent process.
+LAUNCHER_POLL_S = 0.5
 
 
 @contextmanager
@@ -17,3 +26,29 @@ def quiet_at_shutdown() -> Iterator[None]:
     except rospy.ROSException:
         if not is_shutdown_requested():
             raise
+
+
+def shutdown_when_launcher_exits(argv: Optional[List[str]] = None) -> Optional[threading.Thread]:
+    """Shut this node down once the roslaunch that started it has exited.
+
+    roslaunch stops its nodes when it ends, but not one it was still starting when Ctrl-C came, nor any when it is
+    killed; such a node would wait forever for topics and a master that are gone. Only a node started by roslaunch
+    is watched (roslaunch passes it ``__log:=``): one started by ``rosrun`` may be detached on purpose, and one
+    whose parent is PID 1 (a container's launcher, or already orphaned) has nothing to watch. Returns the watching
+    thread, or None.
+    """
+    argv = sys.argv if argv is None else argv
+    if STARTED_BY <= 1 or not any(arg.startswith("__log:=") for arg in argv):
+        return None
+
+    def watch() -> None:
+        while not is_shutdown_requested():
+            if os.getppid() != STARTED_BY:
+                rospy.logwarn("%s: its roslaunch (pid %d) has exited; shutting down" % (rospy.get_name(), STARTED_BY))
+                rospy.signal_shutdown("roslaunch exited")
+                return
+            time.sleep(LAUNCHER_POLL_S)
+
+    thread = threading.Thread(target=watch, name="launcher_watch", daemon=True)
+    thread.start()
+    return thread

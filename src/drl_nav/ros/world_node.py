@@ -24,7 +24,7 @@ from . import conversions as conv
 from .mover_msgs import mover_array_msg, mover_markers_msg
 from .params import read_config
 from .shared_limits import apply_limits, read_robot_limits
-from .shutdown import quiet_at_shutdown
+from .shutdown import quiet_at_shutdown, shutdown_when_launcher_exits
 
 MODES = ("realtime", "lockstep")
 
@@ -274,6 +274,7 @@ def main() -> None:
       ~sim/control_period, and a different value of those here is an error.
     """
     rospy.init_node("world_node")
+    shutdown_when_launcher_exits()
     try:
         config = read_config(WorldNodeConfig)
         world, sim_config = load_world_and_sim_config(config)
