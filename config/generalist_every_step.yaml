@@ -1,7 +1,8 @@
-# A candidate for the generalist recipe, under test (docs/generalist.md, "A/B runs on the recipe"): exactly
+# An A/B of the generalist recipe, tried and not adopted (docs/generalist.md, "A/B runs on the recipe"): exactly
 # config/generalist.yaml with the paper's one update per env step (train_every 1 instead of 2) over half the
 # env steps (50 epochs instead of 100), so the same 500,000 updates and about the same wall time, for every
-# agent alike.  Not the recipe of the shipped generalists, which is config/generalist.yaml.
+# agent alike.  Not adopted (GRU-TD3 gained 12 points on the suite, GRU-Attention TD3 1, TD3 lost 6): the
+# recipe of the shipped generalists stays config/generalist.yaml.
 #   python -m drl_nav train --agent gru_attention_td3 --config config/generalist_every_step.yaml --seed 0 \
 #       --out runs/generalist_every_step/gru_attention_td3/seed_0 --no-progress --resume
 # Sections: agent (drl_nav.agents.AgentConfig), trainer (TrainerConfig), worlds (drl_nav.env.world_mix.WorldMixConfig).
