@@ -33,6 +33,14 @@ def _number(kind: Callable, minimum: float, inclusive: bool = True) -> Callable[
 non_negative_int = _number(int, 0)
 positive_int = _number(int, 1)
 non_negative_float = _number(float, 0.0)
+
+
+def seed_list(text: str) -> List[int]:
+    """``0,1,2`` as a list of non-negative seeds (an argparse type)."""
+    try:
+        return [non_negative_int(part.strip()) for part in text.split(",") if part.strip()]
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError("expected comma-separated integers >= 0, got '%s'" % text) from None
 positive_float = _number(float, 0.0, inclusive=False)
 
 
@@ -171,7 +179,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     from .experiment import ExperimentError, run_experiment
 
     try:
-        run_experiment([a for a in args.agents.split(",") if a], [int(s) for s in args.seeds.split(",") if s],
+        run_experiment([a for a in args.agents.split(",") if a], args.seeds,
                        args.out, worlds=args.world, epochs=args.epochs, epoch_steps=args.epoch_steps,
                        config_path=args.config, episodes=args.episodes, jobs=args.jobs, backend=args.backend,
                        ray_address=args.ray_address, retries=args.retries, progress=not args.no_progress,
@@ -233,10 +241,10 @@ def build_parser() -> argparse.ArgumentParser:
     render.set_defaults(func=cmd_worlds_render)
     gen = worlds.add_parser("generate", help="draw a world of a family (office, corridors, maze, pillars, open)")
     gen.add_argument("--family", required=True, help="office, corridors, maze, pillars or open")
-    gen.add_argument("--seed", type=int, default=0, help="world seed (the same seed draws the same world)")
+    gen.add_argument("--seed", type=non_negative_int, default=0, help="world seed (the same seed draws the same world)")
     gen.add_argument("--size", type=float, nargs=2, metavar=("W", "H"), default=None,
                      help="map width and height, m (default: drawn from the family's size_range, 8-20 m)")
-    gen.add_argument("--count", type=int, default=1, help="worlds to write, seeds SEED..SEED+COUNT-1")
+    gen.add_argument("--count", type=positive_int, default=1, help="worlds to write, seeds SEED..SEED+COUNT-1")
     gen.add_argument("--config", default=None, help="recipe YAML whose worlds.families.FAMILY sets the ranges")
     gen.add_argument("--out", required=True, help="folder for FAMILY_SEED.yaml + .pgm")
     gen.set_defaults(func=cmd_worlds_generate)
@@ -339,10 +347,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     ex = sub.add_parser("experiment", help="train and evaluate every agent over several seeds: mean ± sd")
     ex.add_argument("--agents", default="td3,gru_td3,gru_attention_td3", help="comma-separated agents")
-    ex.add_argument("--seeds", default="0,1,2", help="comma-separated seeds")
+    ex.add_argument("--seeds", type=seed_list, default=seed_list("0,1,2"), help="comma-separated seeds")
     ex.add_argument("--world", default="test1,test2,test3", help="evaluation worlds")
-    ex.add_argument("--epochs", type=int, default=None, help="epochs per run (default: the recipe's)")
-    ex.add_argument("--epoch-steps", type=int, default=None, help="env steps per epoch (default: the recipe's)")
+    ex.add_argument("--epochs", type=positive_int, default=None, help="epochs per run (default: the recipe's)")
+    ex.add_argument("--epoch-steps", type=positive_int, default=None,
+                    help="env steps per epoch (default: the recipe's)")
     ex.add_argument("--episodes", type=positive_int, default=None,
                     help="evaluation episodes per world (default: protocol)")
     ex.add_argument("--config", default=None, help="recipe YAML, as for train")

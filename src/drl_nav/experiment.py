@@ -45,6 +45,32 @@ class ExperimentError(RuntimeError):
     """Some jobs failed; the files hold the others' table and the failures by name."""
 
 
+def _check_jobs(agents: Sequence[str], seeds: Sequence[int], epochs: Optional[int], epoch_steps: Optional[int],
+                config_path: Optional[str]) -> None:
+    """Every run's configs, built before any job starts: a bad agent, seed or recipe value fails at once, not as
+    a failed job after the others have trained (raises :class:`drl_nav.config.ConfigError`)."""
+    from .config import ConfigError
+    from .training import load_recipe, run_configs
+
+    if not agents or not seeds:
+        raise ConfigError("an experiment needs at least one agent and one seed, got agents %s and seeds %s"
+                          % (list(agents), list(seeds)))
+    recipe = load_recipe(config_path)
+    for agent in agents:
+        for seed in seeds:
+            run_configs(recipe, agent, seed, epochs=epochs, epoch_steps=epoch_steps)
+    if recipe.get("env"):
+        from .env import EnvConfig
+        from .env.overrides import apply_overrides
+        from .sim import SimConfig
+
+        apply_overrides(EnvConfig(), SimConfig(), dict(recipe["env"]))
+    if recipe.get("worlds") is not None:
+        from .env.world_mix import WorldMixConfig
+
+        WorldMixConfig.from_yaml(recipe["worlds"])
+
+
 def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds: str = "test1,test2,test3",
                    epochs: Optional[int] = None, epoch_steps: Optional[int] = None,
                    config_path: Optional[str] = None, episodes: Optional[int] = None,
@@ -66,6 +92,7 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
         raise ValueError("backend must be one of %s, got '%s'" % (", ".join(BACKENDS), backend))
     if suite is not None and suite not in EXPERIMENT_SUITES:
         raise ValueError("experiment suites: %s; got '%s'" % (", ".join(EXPERIMENT_SUITES), suite))
+    _check_jobs(agents, seeds, epochs, epoch_steps, config_path)
     if backend == "auto":
         backend = "ray" if ray_address or importlib.util.find_spec("ray") is not None else "local"
     out = os.path.abspath(out)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import os
 import subprocess
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 from .agents.config import AgentConfig, TrainerConfig
 from .agents.trainer import TrainResult, train
@@ -67,12 +67,11 @@ def load_recipe(config_path: Optional[str]) -> Dict[str, Dict[str, Any]]:
     return data
 
 
-def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional[int] = None,
-                   epoch_steps: Optional[int] = None, resume: bool = False, config_path: Optional[str] = None,
-                   progress: bool = True, overwrite: bool = False, init_from: Optional[str] = None) -> TrainResult:
-    """Build the configs from the recipe defaults, a YAML and the flags, then train into ``out``
-    (see :func:`prepare_run_dir` for a directory that already holds a run)."""
-    recipe = load_recipe(config_path)
+def run_configs(recipe: Dict[str, Dict[str, Any]], agent: str, seed: int, epochs: Optional[int] = None,
+                epoch_steps: Optional[int] = None, progress: bool = True,
+                init_from: Optional[str] = None) -> Tuple[AgentConfig, TrainerConfig]:
+    """The agent and trainer configs of one run: the defaults, then the recipe's sections, then the flags
+    (:class:`ConfigError` names the section and the field of a bad value)."""
     agent_values = dict(recipe.get("agent") or {}, agent=agent)
     trainer_values = dict(recipe.get("trainer") or {}, seed=seed, progress=progress)
     if epochs is not None:
@@ -81,8 +80,18 @@ def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional
         trainer_values["steps_per_epoch"] = epoch_steps
     if init_from is not None:
         trainer_values["init_from"] = init_from
-    agent_config = build_config(AgentConfig, agent_values, source="agent")
-    trainer_config = build_config(TrainerConfig, trainer_values, source="trainer")
+    return (build_config(AgentConfig, agent_values, source="agent"),
+            build_config(TrainerConfig, trainer_values, source="trainer"))
+
+
+def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional[int] = None,
+                   epoch_steps: Optional[int] = None, resume: bool = False, config_path: Optional[str] = None,
+                   progress: bool = True, overwrite: bool = False, init_from: Optional[str] = None) -> TrainResult:
+    """Build the configs from the recipe defaults, a YAML and the flags, then train into ``out``
+    (see :func:`prepare_run_dir` for a directory that already holds a run)."""
+    recipe = load_recipe(config_path)
+    agent_config, trainer_config = run_configs(recipe, agent, seed, epochs=epochs, epoch_steps=epoch_steps,
+                                               progress=progress, init_from=init_from)
     env_overrides = dict(recipe.get("env") or {})
     # A recipe's `worlds:` section (or --world mix) trains over a distribution of worlds (drl_nav.env.world_mix).
     worlds = recipe.get("worlds")

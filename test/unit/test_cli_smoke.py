@@ -106,6 +106,19 @@ def test_a_negative_seed_is_refused_by_the_parser(tmp_path):
     assert "Traceback" not in result.stderr and not (tmp_path / "x.png").exists()
 
 
+@pytest.mark.parametrize("args, message", [
+    (("worlds", "generate", "--family", "maze", "--seed", "-1"), "argument --seed: expected an integer >= 0, got '-1'"),
+    (("worlds", "generate", "--family", "maze", "--count", "0"), "argument --count: expected an integer >= 1, got '0'"),
+    (("experiment", "--seeds", "0,-1"), "argument --seeds: expected comma-separated integers >= 0, got '0,-1'"),
+    (("experiment", "--seeds", "a"), "argument --seeds: expected comma-separated integers >= 0, got 'a'"),
+    (("experiment", "--epochs", "0"), "argument --epochs: expected an integer >= 1, got '0'"),
+])
+def test_bad_counts_and_seeds_are_refused_by_the_parser(tmp_path, args, message):
+    result = run_failing(*args, "--out", tmp_path / "out")
+    assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr, result.stderr
+    assert not (tmp_path / "out").exists()
+
+
 def test_in_process_errors_map_to_one_line(tmp_path, capsys, monkeypatch):
     from drl_nav import cli
 

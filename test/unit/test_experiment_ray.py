@@ -98,8 +98,9 @@ def test_ray_gives_the_local_table_and_resumes_a_killed_job(tmp_path):
 
 def test_a_failing_job_is_reported_by_name_and_the_others_still_run(tmp_path):
     recipe = tmp_path / "recipe.yaml"
-    recipe.write_text(RECIPE + "  no_such_key: 1\n")
-    with pytest.raises(ExperimentError, match=r"td3/seed_0: train: ConfigError: .*no_such_key"):
+    # A model to start from is looked up when the job trains (a bad recipe value fails before any job starts).
+    recipe.write_text(RECIPE.replace("trainer:\n", "trainer:\n  init_from: %s\n" % (tmp_path / "none.pt")))
+    with pytest.raises(ExperimentError, match=r"td3/seed_0: train: CheckpointError: .*none.pt"):
         run_experiment(["td3"], [0], str(tmp_path / "exp"), worlds="test1", epochs=1, epoch_steps=50,
                        config_path=str(recipe), episodes=1, backend="local", progress=False, print_table=False)
     report = json.loads((tmp_path / "exp" / "experiment.json").read_text())

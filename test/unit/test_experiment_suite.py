@@ -44,3 +44,26 @@ def test_experiment_on_the_suite_aggregates_families_and_reuses_evaluations(tmp_
 def test_experiment_refuses_an_unknown_suite(tmp_path):
     with pytest.raises(ValueError, match="experiment suites: generalization"):
         run_experiment(["td3"], [0], str(tmp_path / "exp"), backend="local", suite="barn", progress=False)
+
+
+@pytest.mark.parametrize("agents, seeds, recipe, message", [
+    (["td3", "gru_tdd3"], [0], None, "agent: agent must be one of td3, gru_td3, gru_attention_td3, got 'gru_tdd3'"),
+    (["td3"], [0, -1], None, "trainer: seed must be an integer >= 0, got -1"),
+    (["td3"], [], None, "at least one agent and one seed"),
+    (["td3"], [0], "trainer: {eval_episodes: 0}", "trainer: eval_episodes must be an integer >= 1, got 0"),
+    (["td3"], [0], "env: {max_stepz: 10}", "max_stepz"),
+    (["td3"], [0], "worlds: {families: {ofice: {weight: 1.0}}}", "ofice"),
+])
+def test_experiment_checks_every_run_before_any_starts(tmp_path, agents, seeds, recipe, message):
+    """A bad agent, seed or recipe fails the call at once: no job trains and no folder is written."""
+    from drl_nav.config import ConfigError
+
+    config_path = None
+    if recipe is not None:
+        config_path = tmp_path / "recipe.yaml"
+        config_path.write_text(recipe + "\n")
+    out = tmp_path / "exp"
+    with pytest.raises(ConfigError, match=message):
+        run_experiment(agents, seeds, str(out), epochs=1, config_path=config_path and str(config_path),
+                       backend="local", progress=False)
+    assert not out.exists()

@@ -163,7 +163,7 @@ class TrainerConfig:
 
     def __post_init__(self) -> None:
         for name, minimum in (("epochs", 1), ("steps_per_epoch", 1), ("eval_episodes", 1), ("select_episodes", 0),
-                              ("torch_threads", 1)):
+                              ("torch_threads", 1), ("seed", 0), ("eval_seed", 0), ("select_seed", 0)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
                 raise ValueError("%s must be an integer >= %d, got %r" % (name, minimum, value))
