@@ -338,7 +338,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="--suite barn: BARN worlds folder or tarball (default: the shipped data/barn tarball)")
     ev.add_argument("--barn-worlds", default=None, metavar="SPEC",
                     help="--suite barn: all (default), train, validation (the named split), or indices like 1,5,10-20")
-    ev.add_argument("--runs", type=int, default=None,
+    ev.add_argument("--runs", type=positive_int, default=None,
                     help="--suite: runs per world (barn default 2: nominal + one with 0.02 m laser noise)")
     ev.add_argument("--footprint-radius", type=float, default=None,
                     help="--suite: robot footprint radius, m (default: the robot's 0.25; a Jackal: 0.33)")

@@ -112,6 +112,7 @@ def test_a_negative_seed_is_refused_by_the_parser(tmp_path):
     (("experiment", "--seeds", "0,-1"), "argument --seeds: expected comma-separated integers >= 0, got '0,-1'"),
     (("experiment", "--seeds", "a"), "argument --seeds: expected comma-separated integers >= 0, got 'a'"),
     (("experiment", "--epochs", "0"), "argument --epochs: expected an integer >= 1, got '0'"),
+    (("evaluate", "--suite", "generalization", "--runs", "0"), "argument --runs: expected an integer >= 1, got '0'"),
 ])
 def test_bad_counts_and_seeds_are_refused_by_the_parser(tmp_path, args, message):
     result = run_failing(*args, "--out", tmp_path / "out")
