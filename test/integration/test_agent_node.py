@@ -1,4 +1,4 @@
-"""agent_node refuses a checkpoint it cannot run, naming the file and what it expected."""
+"""agent_node refuses a checkpoint it cannot run, naming the file and what it expected, and a bad parameter."""
 from __future__ import annotations
 
 import pytest
@@ -25,3 +25,14 @@ def test_mismatched_missing_and_corrupt_checkpoints_end_the_node_clearly(roscore
         assert node.wait(timeout=60) != 0
         output = node.output()
         assert message in output and str(path.name) in output, output[-2000:]
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"max_speed": -1.0}, "max_speed must be > 0 m/s, got -1.0"),
+    ({"episodes": -2}, "episodes must be an integer >= 0, got -2"),
+    ({"mode": "train", "epochs": 0}, "epochs must be an integer >= 1, got 0"),
+])
+def test_bad_params_end_the_node_naming_the_param(roscore, params, message):
+    node = roscore.launch("agent_node", dict(params, agent="td3"))
+    assert node.wait(timeout=60) == 1
+    assert message in node.output(), node.output()[-3000:]

@@ -109,6 +109,7 @@ def test_reset_service_draws_the_seeded_episode(roscore):
 @pytest.mark.parametrize("args, message", [
     ({"world": "no_such_world"}, "unknown world 'no_such_world'"),
     ({"world": "train", "mode": "lockstepp"}, "mode must be one of"),
+    ({"world": "train", "seed": -5}, "seed must be an integer >= 0, got -5"),
 ])
 def test_bad_world_or_param_ends_the_node_with_a_clear_message(roscore, args, message):
     node = roscore.launch("world_node", args)

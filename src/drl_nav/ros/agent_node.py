@@ -85,6 +85,13 @@ class AgentNodeConfig:
             raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
         if self.mode == "train" and not self.agent:
             self.agent = DEFAULT_AGENT
+        if not self.max_speed > 0:  # also refuses NaN
+            raise ValueError("max_speed must be > 0 m/s, got %r" % self.max_speed)
+        for name, minimum in (("episodes", 0), ("seed", 0), ("epochs", 1), ("epoch_steps", 1),
+                              ("eval_episodes", 1), ("select_episodes", 0)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+                raise ValueError("%s must be an integer >= %d, got %r" % (name, minimum, value))
 
 
 def wait_for_subscriber(publisher: rospy.Publisher) -> None:

@@ -65,6 +65,8 @@ class WorldNodeConfig:
             raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
         if not self.real_time_factor >= 0:  # also refuses NaN
             raise ValueError("real_time_factor must be >= 0, got %r" % self.real_time_factor)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError("seed must be an integer >= 0, got %r" % (self.seed,))
 
     @property
     def lockstep(self) -> bool:
