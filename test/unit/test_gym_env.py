@@ -1,4 +1,5 @@
-"""NavEnv registered as the Gymnasium environment drl_nav/Nav-v0: spaces, the env checker, seeding, SB3."""
+"""NavEnv registered as the Gymnasium environments drl_nav/Nav-v0 and drl_nav/NavMix-v0: spaces, the env checker,
+seeding, SB3."""
 from __future__ import annotations
 
 import os
@@ -13,7 +14,7 @@ from ros_fixtures import SRC_DIR
 gymnasium = pytest.importorskip("gymnasium")
 
 from drl_nav.env import NavEnv  # noqa: E402
-from drl_nav.env.gym_env import ENV_ID, GymNavEnv  # noqa: E402
+from drl_nav.env.gym_env import ENV_ID, MIX_ENV_ID, GymNavEnv, GymWorldMixEnv  # noqa: E402
 
 
 def test_make_builds_the_env_with_the_papers_spaces():
@@ -84,3 +85,42 @@ def test_sb3_td3_trains_a_few_hundred_steps(tmp_path):
     model.save(tmp_path / "td3")
     action, _ = sb3.TD3.load(tmp_path / "td3", device="cpu").predict(env.reset(seed=0)[0], deterministic=True)
     assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)
+
+
+def test_the_mix_env_draws_a_new_world_per_episode_and_replays_a_seed():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make(MIX_ENV_ID).unwrapped  # the generalist recipe's worlds
+    assert isinstance(env, GymWorldMixEnv) and env.observation_space == gymnasium.spaces.Box(0.0, 1.0, (24,),
+                                                                                          np.float32)
+    check_env(env, skip_render_check=True)
+
+    def episodes(seed, count=12):
+        first = env.reset(seed=seed)
+        infos = [first[1]] + [env.reset()[1] for _ in range(count - 1)]
+        return [(info["world_family"], info["world"], info["episode_seed"]) for info in infos], first[0]
+
+    drawn, observation = episodes(3)
+    again, observation_again = episodes(3)
+    assert drawn == again and np.array_equal(observation, observation_again)
+    assert len({world for _, world, _ in drawn}) >= 10  # one world per episode (episodes_per_world 1)
+    assert {"office", "corridors", "maze", "pillars", "open"} & {family for family, _, _ in drawn}
+    _, _, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+    assert info["world"] == drawn[-1][1] and not (terminated and truncated)
+    assert episodes(4)[0] != drawn
+
+
+def test_the_mix_env_takes_a_worlds_section_or_a_recipe(tmp_path):
+    only_mazes = gymnasium.make(MIX_ENV_ID, worlds={"families": {"maze": {"weight": 1.0}}}, max_steps=20).unwrapped
+    families = {only_mazes.reset(seed=s)[1]["world_family"] for s in range(4)}
+    assert families == {"maze"} and only_mazes.mix.max_steps == 20
+    recipe = tmp_path / "recipe.yaml"
+    recipe.write_text("worlds:\n  families: {pillars: {weight: 1.0}}\n")
+    assert gymnasium.make(MIX_ENV_ID, worlds=str(recipe)).unwrapped.reset(seed=0)[1]["world_family"] == "pillars"
+    from drl_nav.config import ConfigError
+
+    (tmp_path / "no_worlds.yaml").write_text("trainer: {epochs: 1}\n")
+    with pytest.raises(ConfigError, match="no worlds: section"):
+        GymWorldMixEnv(worlds=str(tmp_path / "no_worlds.yaml"))
+    with pytest.raises(ConfigError, match="config file not found"):
+        GymWorldMixEnv(worlds="no_such_recipe")

@@ -1,11 +1,13 @@
-"""NavEnv as a Gymnasium environment, registered as ``drl_nav/Nav-v0``.
+"""NavEnv as a Gymnasium environment, registered as ``drl_nav/Nav-v0`` (one world) and ``drl_nav/NavMix-v0``
+(a new world every episode, drawn from the world families as the generalist track trains).
 
-Importing this module needs the ``gymnasium`` package and registers the id, so that::
+Importing this module needs the ``gymnasium`` package and registers the ids, so that::
 
     import gymnasium
-    import drl_nav.env.gym_env  # noqa: F401  (registers drl_nav/Nav-v0)
+    import drl_nav.env.gym_env  # noqa: F401  (registers drl_nav/Nav-v0 and drl_nav/NavMix-v0)
 
     env = gymnasium.make("drl_nav/Nav-v0", world="test1")
+    mix = gymnasium.make("drl_nav/NavMix-v0")  # the generalist recipe's worlds (config/generalist.yaml)
 
 or, in one line, ``gymnasium.make("drl_nav.env.gym_env:drl_nav/Nav-v0", world="test1")`` (Gymnasium
 imports the module before the id).  The rest of drl_nav never imports gymnasium: it is an optional
@@ -19,7 +21,8 @@ TimeLimit wrapper is added).
 """
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, Tuple
+import os
+from typing import Any, Dict, Mapping, Optional, Tuple, Union
 
 import gymnasium
 import numpy as np
@@ -28,9 +31,14 @@ from gymnasium import spaces
 from ..sim import SimConfig
 from .config import EnvConfig
 from .nav_env import NavEnv
+from .world_mix import WorldMixEnv
 
 ENV_ID = "drl_nav/Nav-v0"
 """The Gymnasium id of :class:`GymNavEnv`."""
+MIX_ENV_ID = "drl_nav/NavMix-v0"
+"""The Gymnasium id of :class:`GymWorldMixEnv`."""
+DEFAULT_MIX_RECIPE = "generalist"
+"""The shipped recipe (``config/<name>.yaml``) whose ``worlds:`` section ``drl_nav/NavMix-v0`` draws from."""
 
 
 class GymNavEnv(gymnasium.Env):
@@ -66,6 +74,55 @@ class GymNavEnv(gymnasium.Env):
         return observation, float(reward), bool(terminated), bool(truncated), _plain_info(info)
 
 
+class GymWorldMixEnv(gymnasium.Env):
+    """A robot in a new world every episode (``WorldMixEnv``): the families' generated worlds and any world files.
+
+    ``worlds``: a recipe's ``worlds:`` section as a mapping (see :class:`drl_nav.env.world_mix.WorldMixConfig`),
+    a recipe YAML path or a shipped recipe's name whose ``worlds:`` section is used; default: the generalist
+    recipe's. ``config`` / ``sim_config`` / ``overrides`` as for :class:`GymNavEnv`. Seeding as Gymnasium's:
+    ``reset(seed=s)`` draws the same worlds and episodes again, ``reset()`` continues, never seeded draws OS
+    entropy. The spaces are :class:`GymNavEnv`'s, whatever the world; ``info`` adds ``world_family``, ``world``
+    and (at reset) ``episode_seed``. Generated worlds come from the training seeds, never the validation suite's.
+    """
+
+    metadata: Dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, worlds: Union[None, str, Mapping[str, Any]] = None, config: Optional[EnvConfig] = None,
+                 sim_config: Optional[SimConfig] = None, render_mode: Optional[str] = None,
+                 **overrides: Any) -> None:
+        if render_mode is not None:
+            raise ValueError("drl_nav/NavMix-v0 has no render modes (got render_mode=%r)" % render_mode)
+        self.mix = WorldMixEnv.from_recipe(_worlds_section(worlds), seed=None, config=config, sim_config=sim_config,
+                                           **overrides)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(self.mix.observation_size,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.mix.action_size,), dtype=np.float32)
+
+    def reset(self, *, seed: Optional[int] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
+        super().reset(seed=seed)
+        observation, info = self.mix.reset(seed)
+        return observation, _plain_info(info)
+
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        observation, reward, terminated, truncated, info = self.mix.step(action)
+        return observation, float(reward), bool(terminated), bool(truncated), _plain_info(info)
+
+
+def _worlds_section(worlds: Union[None, str, Mapping[str, Any]]) -> Mapping[str, Any]:
+    """The ``worlds:`` mapping that ``worlds`` names (see :class:`GymWorldMixEnv`)."""
+    if isinstance(worlds, Mapping):
+        return worlds
+    from ..config import ConfigError, read_yaml_mapping
+    from ..package_files import shipped_dir
+
+    name = DEFAULT_MIX_RECIPE if worlds is None else str(worlds)
+    path = name if os.path.isfile(name) else os.path.join(shipped_dir("config"), name + ".yaml")
+    recipe = read_yaml_mapping(path, kind="config file")
+    if not isinstance(recipe.get("worlds"), Mapping):
+        raise ConfigError("%s: no worlds: section to draw worlds from" % path)
+    return recipe["worlds"]
+
+
 _LIFELONG_KEYS = ("episode", "sim_time")
 
 
@@ -80,3 +137,5 @@ def _plain_info(info: Dict[str, Any]) -> Dict[str, Any]:
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(id=ENV_ID, entry_point="drl_nav.env.gym_env:GymNavEnv")
+if MIX_ENV_ID not in gymnasium.registry:
+    gymnasium.register(id=MIX_ENV_ID, entry_point="drl_nav.env.gym_env:GymWorldMixEnv")
