@@ -295,7 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
     resets.set_defaults(func=cmd_bench_resets)
     train = sub.add_parser("train", help="train an agent in-process on NavEnv")
     train.add_argument("--agent", required=True, choices=("td3", "gru_td3", "gru_attention_td3"))
-    train.add_argument("--world", default="train", help="training world (default: train)")
+    train.add_argument("--world", default=None,
+                       help="training world, or mix (default: train, or the recipe's worlds: mix)")
     train.add_argument("--seed", type=non_negative_int, default=0,
                        help="run seed (networks, exploration, replay, episodes)")
     train.add_argument("--epochs", type=int, default=None, help="epochs (default: the recipe's)")

@@ -66,7 +66,7 @@ def train_job(job: ExperimentJob, settings: ExperimentSettings) -> str:
     from .training import train_from_cli
 
     run_dir = job.run_dir(settings)
-    train_from_cli(agent=job.agent, world="train", seed=job.seed, out=run_dir, epochs=settings.epochs,
+    train_from_cli(agent=job.agent, world=None, seed=job.seed, out=run_dir, epochs=settings.epochs,
                    epoch_steps=settings.epoch_steps, resume=True, config_path=settings.config_path, progress=False)
     return run_dir
 

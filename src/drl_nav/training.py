@@ -84,18 +84,23 @@ def run_configs(recipe: Dict[str, Dict[str, Any]], agent: str, seed: int, epochs
             build_config(TrainerConfig, trainer_values, source="trainer"))
 
 
-def train_from_cli(agent: str, world: str, seed: int, out: str, epochs: Optional[int] = None,
+def train_from_cli(agent: str, world: Optional[str], seed: int, out: str, epochs: Optional[int] = None,
                    epoch_steps: Optional[int] = None, resume: bool = False, config_path: Optional[str] = None,
                    progress: bool = True, overwrite: bool = False, init_from: Optional[str] = None) -> TrainResult:
     """Build the configs from the recipe defaults, a YAML and the flags, then train into ``out``
-    (see :func:`prepare_run_dir` for a directory that already holds a run)."""
+    (see :func:`prepare_run_dir` for a directory that already holds a run).  ``world``: a world, ``mix`` (the
+    default mix), or None: the recipe's ``worlds:`` mix if it has one, else ``train``."""
     recipe = load_recipe(config_path)
+    if world not in (None, "mix") and recipe.get("worlds") is not None:
+        raise ConfigError("%s has a worlds: section, which trains over a world mix, so --world %s would be "
+                          "ignored: leave --world out, or use a recipe without worlds:" % (config_path, world))
     agent_config, trainer_config = run_configs(recipe, agent, seed, epochs=epochs, epoch_steps=epoch_steps,
                                                progress=progress, init_from=init_from)
     env_overrides = dict(recipe.get("env") or {})
     # A recipe's `worlds:` section (or --world mix) trains over a distribution of worlds (drl_nav.env.world_mix).
     worlds = recipe.get("worlds")
     mix = world == "mix" or worlds is not None
+    world = world or "train"
 
     def make_env() -> NavEnv:
         if mix:

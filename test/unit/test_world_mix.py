@@ -111,7 +111,7 @@ def test_train_with_a_worlds_section_trains_on_the_mix(tmp_path):
         "worlds": {"families": {"maze": {"weight": 1.0}, "open": {"weight": 1.0}}},
     }))
     out = tmp_path / "run"
-    result = train_from_cli(agent="gru_td3", world="train", seed=0, out=str(out), epochs=1, epoch_steps=60,
+    result = train_from_cli(agent="gru_td3", world=None, seed=0, out=str(out), epochs=1, epoch_steps=60,
                             config_path=str(recipe), progress=False)
     assert result.rows[0]["env_steps"] == 60 and result.rows[0]["updates"] > 0
     config = yaml.safe_load((out / "config.yaml").read_text())
@@ -119,3 +119,10 @@ def test_train_with_a_worlds_section_trains_on_the_mix(tmp_path):
     assert set(config["worlds"]["families"]) == {"maze", "open"}
     with open(out / "log.csv") as handle:
         assert len(list(csv.DictReader(handle))) == 1
+    # A world named beside the recipe's worlds: would be ignored, so it is refused before anything is written.
+    from drl_nav.config import ConfigError
+
+    with pytest.raises(ConfigError, match="has a worlds: section.*--world test1 would be ignored"):
+        train_from_cli(agent="gru_td3", world="test1", seed=0, out=str(tmp_path / "other"), epochs=1,
+                       epoch_steps=60, config_path=str(recipe), progress=False)
+    assert not (tmp_path / "other").exists()
