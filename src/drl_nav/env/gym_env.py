@@ -41,7 +41,33 @@ DEFAULT_MIX_RECIPE = "generalist"
 """The shipped recipe (``config/<name>.yaml``) whose ``worlds:`` section ``drl_nav/NavMix-v0`` draws from."""
 
 
-class GymNavEnv(gymnasium.Env):
+class _CoreEnv(gymnasium.Env):
+    """Gymnasium's interface over a NavEnv-like core (``reset(seed)``, ``step(action)``, the spaces' sizes)."""
+
+    metadata: Dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, core: Union[NavEnv, WorldMixEnv]) -> None:
+        self._core = core
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(core.observation_size,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(core.action_size,), dtype=np.float32)
+
+    def reset(self, *, seed: Optional[int] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
+        super().reset(seed=seed)
+        observation, info = self._core.reset(seed)
+        return observation, _plain_info(info)
+
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        observation, reward, terminated, truncated, info = self._core.step(action)
+        return observation, float(reward), bool(terminated), bool(truncated), _plain_info(info)
+
+
+def _refuse_render_mode(env_id: str, render_mode: Optional[str]) -> None:
+    if render_mode is not None:
+        raise ValueError("%s has no render modes (got render_mode=%r)" % (env_id, render_mode))
+
+
+class GymNavEnv(_CoreEnv):
     """One robot in one world (``world``: a shipped world's name or a world YAML path).
 
     ``config`` / ``sim_config`` and keyword ``overrides`` (``max_steps=50``, ``noise_std=0.05``...)
@@ -52,29 +78,15 @@ class GymNavEnv(gymnasium.Env):
     simulator's life-long counters (``episode``, ``sim_time``): a seeded reset replays the same infos.
     """
 
-    metadata: Dict[str, Any] = {"render_modes": []}
-
     def __init__(self, world: str = "train", config: Optional[EnvConfig] = None,
                  sim_config: Optional[SimConfig] = None, render_mode: Optional[str] = None,
                  **overrides: Any) -> None:
-        if render_mode is not None:
-            raise ValueError("drl_nav/Nav-v0 has no render modes (got render_mode=%r)" % render_mode)
+        _refuse_render_mode(ENV_ID, render_mode)
         self.nav = NavEnv.from_world(world, seed=None, config=config, sim_config=sim_config, **overrides)
-        self.observation_space = spaces.Box(0.0, 1.0, shape=(self.nav.observation_size,), dtype=np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.nav.action_size,), dtype=np.float32)
-
-    def reset(self, *, seed: Optional[int] = None,
-              options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
-        super().reset(seed=seed)
-        observation, info = self.nav.reset(seed)
-        return observation, _plain_info(info)
-
-    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
-        observation, reward, terminated, truncated, info = self.nav.step(action)
-        return observation, float(reward), bool(terminated), bool(truncated), _plain_info(info)
+        super().__init__(self.nav)
 
 
-class GymWorldMixEnv(gymnasium.Env):
+class GymWorldMixEnv(_CoreEnv):
     """A robot in a new world every episode (``WorldMixEnv``): the families' generated worlds and any world files.
 
     ``worlds``: a recipe's ``worlds:`` section as a mapping (see :class:`drl_nav.env.world_mix.WorldMixConfig`),
@@ -85,27 +97,13 @@ class GymWorldMixEnv(gymnasium.Env):
     and (at reset) ``episode_seed``. Generated worlds come from the training seeds, never the validation suite's.
     """
 
-    metadata: Dict[str, Any] = {"render_modes": []}
-
     def __init__(self, worlds: Union[None, str, Mapping[str, Any]] = None, config: Optional[EnvConfig] = None,
                  sim_config: Optional[SimConfig] = None, render_mode: Optional[str] = None,
                  **overrides: Any) -> None:
-        if render_mode is not None:
-            raise ValueError("drl_nav/NavMix-v0 has no render modes (got render_mode=%r)" % render_mode)
+        _refuse_render_mode(MIX_ENV_ID, render_mode)
         self.mix = WorldMixEnv.from_recipe(_worlds_section(worlds), seed=None, config=config, sim_config=sim_config,
                                            **overrides)
-        self.observation_space = spaces.Box(0.0, 1.0, shape=(self.mix.observation_size,), dtype=np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.mix.action_size,), dtype=np.float32)
-
-    def reset(self, *, seed: Optional[int] = None,
-              options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
-        super().reset(seed=seed)
-        observation, info = self.mix.reset(seed)
-        return observation, _plain_info(info)
-
-    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
-        observation, reward, terminated, truncated, info = self.mix.step(action)
-        return observation, float(reward), bool(terminated), bool(truncated), _plain_info(info)
+        super().__init__(self.mix)
 
 
 def _worlds_section(worlds: Union[None, str, Mapping[str, Any]]) -> Mapping[str, Any]:
