@@ -33,6 +33,7 @@ def _number(kind: Callable, minimum: float, inclusive: bool = True) -> Callable[
 non_negative_int = _number(int, 0)
 positive_int = _number(int, 1)
 non_negative_float = _number(float, 0.0)
+positive_float = _number(float, 0.0, inclusive=False)
 
 
 def seed_list(text: str) -> List[int]:
@@ -41,7 +42,6 @@ def seed_list(text: str) -> List[int]:
         return [non_negative_int(part.strip()) for part in text.split(",") if part.strip()]
     except argparse.ArgumentTypeError:
         raise argparse.ArgumentTypeError("expected comma-separated integers >= 0, got '%s'" % text) from None
-positive_float = _number(float, 0.0, inclusive=False)
 
 
 def _print_figures(figures: dict, as_json: bool, title: str) -> None:

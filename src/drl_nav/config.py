@@ -16,7 +16,7 @@ import math
 import numbers
 import os
 import typing
-from typing import Any, Dict, Mapping, Optional, Tuple, Type, TypeVar
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Type, TypeVar
 
 T = TypeVar("T")
 
@@ -249,6 +249,14 @@ def config_to_dict(config: Any) -> Dict[str, Any]:
         return value
 
     return convert(config)
+
+
+def require_ints(config: Any, minimums: Sequence[Tuple[str, int]]) -> None:
+    """Raise ``ValueError`` unless each named field of ``config`` is an integer (not a bool) >= its minimum."""
+    for name, minimum in minimums:
+        value = getattr(config, name)
+        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+            raise ValueError("%s must be an integer >= %d, got %r" % (name, minimum, value))
 
 
 def replace_config(config: T, **overrides: Any) -> T:

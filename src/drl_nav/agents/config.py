@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from drl_nav.config import require_ints
 from drl_nav.env.shaping import TrainingReward
 
 AGENT_NAMES: Tuple[str, ...] = ("td3", "gru_td3", "gru_attention_td3")
@@ -162,11 +163,8 @@ class TrainerConfig:
     learner, while the next epoch trains (in-process training; same rows and best.pt, log.csv one epoch late)."""
 
     def __post_init__(self) -> None:
-        for name, minimum in (("epochs", 1), ("steps_per_epoch", 1), ("eval_episodes", 1), ("select_episodes", 0),
-                              ("torch_threads", 1), ("seed", 0), ("eval_seed", 0), ("select_seed", 0)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-                raise ValueError("%s must be an integer >= %d, got %r" % (name, minimum, value))
+        require_ints(self, (("epochs", 1), ("steps_per_epoch", 1), ("eval_episodes", 1), ("select_episodes", 0),
+                            ("torch_threads", 1), ("seed", 0), ("eval_seed", 0), ("select_seed", 0)))
         if not 0.0 <= self.noise_free_episodes <= 1.0:
             raise ValueError("noise_free_episodes must be in [0, 1], got %r" % self.noise_free_episodes)
         if self.progress_distance not in ("path", "euclidean"):

@@ -16,7 +16,7 @@ from ..agents.checkpoint import CheckpointError
 from ..agents.policy import HistoryPolicy
 from ..baselines.dwa import DWAConfig, DWAPolicy
 from ..checkpoint_paths import resolve_checkpoint
-from ..config import ConfigError, build_config
+from ..config import ConfigError, build_config, require_ints
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
 from .launch_end import end_launch
@@ -87,11 +87,8 @@ class AgentNodeConfig:
             self.agent = DEFAULT_AGENT
         if not self.max_speed > 0:  # also refuses NaN
             raise ValueError("max_speed must be > 0 m/s, got %r" % self.max_speed)
-        for name, minimum in (("episodes", 0), ("seed", 0), ("epochs", 1), ("epoch_steps", 1),
-                              ("eval_episodes", 1), ("select_episodes", 0)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-                raise ValueError("%s must be an integer >= %d, got %r" % (name, minimum, value))
+        require_ints(self, (("episodes", 0), ("seed", 0), ("epochs", 1), ("epoch_steps", 1), ("eval_episodes", 1),
+                            ("select_episodes", 0)))
 
 
 def wait_for_subscriber(publisher: rospy.Publisher) -> None:

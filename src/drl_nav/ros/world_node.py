@@ -16,7 +16,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 
-from ..config import ConfigError, build_config
+from ..config import ConfigError, build_config, require_ints
 from ..sim import SimConfig, Simulator, World, WorldFileError
 from ..sim.simulator import ResetError
 from ..sim.types import Pose2D
@@ -65,8 +65,7 @@ class WorldNodeConfig:
             raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
         if not self.real_time_factor >= 0:  # also refuses NaN
             raise ValueError("real_time_factor must be >= 0, got %r" % self.real_time_factor)
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError("seed must be an integer >= 0, got %r" % (self.seed,))
+        require_ints(self, (("seed", 0),))
 
     @property
     def lockstep(self) -> bool:
