@@ -32,22 +32,28 @@ def place_movers(config: MoversConfig, rng: np.random.Generator, static: StaticO
     """Draw ``config.count`` movers in ``region``, clear of walls, boxes, the keep-out discs
     ``(x, y, radius)`` and each other; patrol routes are drawn with straight, clear legs."""
     n = config.count
+    _check_region_meets_map(static, region)
     keep_out = np.asarray(keep_out, dtype=np.float64).reshape(-1, 3)
     shapes = np.zeros((n, 5))
     velocity = np.zeros((n, 2))
     motions = np.zeros(n, dtype=np.intp)
     routes: List[Optional[np.ndarray]] = [None] * n
     for k in range(n):
+        no_room = no_route = 0  # tries whose shape did not fit in the region; patrol tries with no route
         for _ in range(PLACEMENT_TRIES):
             shape = _draw_shape(config, rng)
             motion = _draw_motion(config, rng)
             speed = float(rng.uniform(*config.speed_range))
             xy = _draw_point(rng, region, shape)
-            if xy is None or not _clear(static, keep_out, shape, xy, shapes[:k], config.spacing):
+            if xy is None:
+                no_room += 1
+                continue
+            if not _clear(static, keep_out, shape, xy, shapes[:k], config.spacing):
                 continue
             if motion == _PATROL:
                 route = _draw_route(config, rng, static, region, keep_out, shape, xy)
                 if route is None:
+                    no_route += 1
                     continue
                 routes[k] = route
                 heading = math.atan2(route[1, 1] - xy[1], route[1, 0] - xy[0])
@@ -58,12 +64,34 @@ def place_movers(config: MoversConfig, rng: np.random.Generator, static: StaticO
             motions[k] = motion
             break
         else:
-            raise MoverPlacementError(
-                "cannot place mover %d of %d clear of the map, the start, the goal and the other movers in %d tries"
-                "; lower movers.count or the sizes, or widen movers.region" % (k + 1, n, PLACEMENT_TRIES))
+            raise MoverPlacementError(_placement_failure(config, k, no_room, no_route))
     order = np.argsort(motions, kind="stable")  # grouped by motion model (see MovingObstacles)
     return MovingObstacles(config, rng, static, region, keep_out, dt, shapes[order], velocity[order], motions[order],
                            [routes[k] for k in order])
+
+
+def _check_region_meets_map(static: StaticObstacles, region: Region) -> None:
+    """Raise :class:`MoverPlacementError` naming the key when ``region`` misses the map altogether."""
+    height, width = static.blocked.shape
+    x0, y0 = static.origin_xy
+    x1, y1 = x0 + width * static.resolution, y0 + height * static.resolution
+    if not (region[0] < x1 and region[2] > x0 and region[1] < y1 and region[3] > y0):
+        raise MoverPlacementError("key 'scenario.movers.region': %s lies outside the map (x %g..%g m, y %g..%g m)"
+                                  % (list(region), x0, x1, y0, y1))
+
+
+def _placement_failure(config: MoversConfig, k: int, no_room: int, no_route: int) -> str:
+    """Why mover ``k`` could not be placed, and what to change."""
+    if no_room == PLACEMENT_TRIES:
+        why = "every shape drawn was wider or taller than movers.region"
+    elif no_route:
+        why = ("%d of them found a clear spot for a patrol mover but no route from it (%d waypoints in movers.region "
+               "joined by straight legs of at least %g m, clear of the map, the start and the goal)"
+               % (no_route, config.patrol_points, MIN_LEG))
+    else:
+        why = "none was clear of the map, the start, the goal and the other movers"
+    return ("cannot place mover %d of %d in %d tries: %s; lower movers.count or the sizes, or widen movers.region"
+            % (k + 1, config.count, PLACEMENT_TRIES, why))
 
 
 def _draw_shape(config: MoversConfig, rng: np.random.Generator) -> Tuple[float, float, float]:

@@ -203,6 +203,7 @@ class MovingObstacles:
         for k in range(self._patrol.start, self._patrol.stop):
             self._targets[k] = self.routes[k][1]
         self._all = np.arange(n)
+        self._none_arrived = np.zeros(0, dtype=np.intp)
         self._step_max = float(config.speed_range[1]) * self.dt
         self._robot_xy: Optional[Tuple[float, float]] = None
         # Lower bounds of the gaps (m) that let a tick skip the collision tests (see step).
@@ -247,6 +248,8 @@ class MovingObstacles:
         self.velocity[k] = (vx, vy)
         self._speed[k] = math.hypot(vx, vy)
         self._heading[k] = math.atan2(vy, vx)
+        # A scripted speed may pass speed_range: the gap bounds of step must allow for its tick.
+        self._step_max = max(self._step_max, float(self._speed[k]) * self.dt)
         self._static_slack[:] = -np.inf  # the gap bounds no longer hold
         self._dynamic_slack = -np.inf
 
@@ -264,7 +267,7 @@ class MovingObstacles:
         robot_step = math.inf if previous is None else math.hypot(robot_x - previous[0], robot_y - previous[1])
         self._robot_xy = (robot_x, robot_y)
         self._discs[-1] = (robot_x, robot_y, robot_radius)
-        self._steer()
+        arrived = self._steer()
         current = self.shapes[:, :2]
         steps = self.velocity * self.dt
         lengths = np.hypot(steps[:, 0], steps[:, 1])
@@ -275,6 +278,7 @@ class MovingObstacles:
             current += steps
             self._static_slack -= lengths
             self._dynamic_slack -= need
+            self._advance_routes(arrived)
             return False
         proposed = current + steps
         robot_hit = False
@@ -289,6 +293,7 @@ class MovingObstacles:
         free = ~blocked
         current[free] = proposed[free]
         self._static_slack[free] -= lengths[free]
+        self._advance_routes(arrived[free[arrived]])
         if blocked.any():
             self._turn(np.flatnonzero(blocked))
         for k in np.flatnonzero(risky | blocked):
@@ -333,10 +338,10 @@ class MovingObstacles:
         """:meth:`step` in raycast.c: the same decisions as the numpy path, bit for bit."""
         if self._c_has_walkers:
             self.rng.standard_normal(out=self._c_noise)
-        if self._c_steers and self._steer_c(*self._c_steer_args):
-            for k in np.flatnonzero(self._c_arrived):
-                self._advance_route(k, self._direction[k])
+        any_arrived = self._c_steers and self._steer_c(*self._c_steer_args)
         result = self._step_c(*self._c_args, robot_x, robot_y, robot_radius)
+        if any_arrived:
+            self._advance_routes(np.flatnonzero(self._c_arrived & (self._c_was_blocked == 0)))
         if result > 1:  # some were blocked
             self._turn_along_route(np.flatnonzero(self._c_was_blocked))
         return bool(result & 1)
@@ -397,21 +402,22 @@ class MovingObstacles:
             dynamic = min(dynamic, float(pair.min()))
         self._dynamic_slack = dynamic
 
-    def _steer(self) -> None:
-        """Set this tick's velocity of patrol and random-walk movers (bounce keeps its own)."""
+    def _steer(self) -> np.ndarray:
+        """Set this tick's velocity of patrol and random-walk movers (bounce keeps its own); returns
+        the patrol movers whose move lands on their waypoint (see :meth:`_advance_routes`)."""
         dt = self.dt
         p = self._patrol
+        arrived = self._none_arrived
         if p.stop > p.start:
             delta = self._targets[p] - self.shapes[p, :2]
             dist = np.hypot(delta[:, 0], delta[:, 1])
             speed = self._speed[p]
             arrive = dist <= speed * dt
             if arrive.any():
-                # Land on the waypoint this tick, then aim at the next one.
+                # Land on the waypoint this tick; once landed, aim at the next one (step).
                 scale = np.where(arrive, 1.0 / dt, speed / np.maximum(dist, 1e-12))
                 self.velocity[p] = delta * scale[:, None]
-                for k in np.flatnonzero(arrive) + p.start:
-                    self._advance_route(k, self._direction[k])
+                arrived = np.flatnonzero(arrive) + p.start
             else:
                 self.velocity[p] = delta * (speed / dist)[:, None]
         w = self._walkers
@@ -431,6 +437,16 @@ class MovingObstacles:
             for k in range(w.start, w.stop):
                 self.velocity[k, 0] = self._speed[k] * math.cos(self._heading[k])
                 self.velocity[k, 1] = self._speed[k] * math.sin(self._heading[k])
+        return arrived
+
+    def _advance_routes(self, movers: np.ndarray) -> None:
+        """Aim the patrol ``movers`` that landed on their waypoint this tick at the next one.
+
+        Only once the landing move is made: one blocked on the way in turns back along its route
+        (:meth:`_turn_along_route`) instead of waiting before the waypoint for as long as it is blocked.
+        """
+        for k in movers:
+            self._advance_route(k, self._direction[k])
 
     def _advance_route(self, k: int, direction: int) -> None:
         """Aim mover ``k`` at the next waypoint of its route, going ``direction`` (+1 or -1)."""

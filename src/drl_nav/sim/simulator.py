@@ -5,6 +5,7 @@ both drive this class, so both paths see identical physics.
 """
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, replace
 from typing import List, Optional, Tuple
@@ -79,8 +80,7 @@ class Simulator:
         """The episode's moving obstacles; None in a world without them."""
         self._movers_rng: Optional[np.random.Generator] = None
         if self.world.scenario.movers.count > 0:
-            seed_seq = getattr(self.rng.bit_generator, "seed_seq", None)
-            self._movers_rng = np.random.default_rng(seed_seq.spawn(1)[0] if seed_seq is not None else None)
+            self._movers_rng = np.random.default_rng(_first_child_seed(self.rng))
 
     # ------------------------------------------------------------------ episodes
     @property
@@ -327,6 +327,23 @@ class Simulator:
         """Straight-line distance from the robot to the goal, m."""
         goal = self.episode.goal
         return math.hypot(goal[0] - self.pose.x, goal[1] - self.pose.y)
+
+
+def _first_child_seed(rng: np.random.Generator) -> np.random.SeedSequence:
+    """The seed of the movers' generator: the next child of the seed sequence behind ``rng``.
+
+    numpy >= 1.25 names that sequence ``bit_generator.seed_seq``, older numpy (Python 3.8's,
+    ROS Noetic's) only ``_seed_seq``; a generator built from a bare state has none, and then
+    the child is derived from that state, so that the movers stay deterministic either way.
+    """
+    bit_generator = rng.bit_generator
+    seed_seq = getattr(bit_generator, "seed_seq", None)
+    if seed_seq is None:
+        seed_seq = getattr(bit_generator, "_seed_seq", None)
+    if isinstance(seed_seq, np.random.SeedSequence):
+        return seed_seq.spawn(1)[0]
+    digest = hashlib.sha256(repr(bit_generator.state).encode()).digest()
+    return np.random.SeedSequence(int.from_bytes(digest[:16], "little"))
 
 
 def _point_box_distance(x: float, y: float, box: Box) -> float:
