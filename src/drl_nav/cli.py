@@ -243,7 +243,7 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--family", required=True, help="office, corridors, maze, pillars or open")
     gen.add_argument("--seed", type=non_negative_int, default=0, help="world seed (the same seed draws the same world)")
     gen.add_argument("--size", type=float, nargs=2, metavar=("W", "H"), default=None,
-                     help="map width and height, m (default: drawn from the family's size_range, 8-20 m)")
+                     help="map width and height, m, each 8-20 (default: drawn from the family's size_range)")
     gen.add_argument("--count", type=positive_int, default=1, help="worlds to write, seeds SEED..SEED+COUNT-1")
     gen.add_argument("--config", default=None, help="recipe YAML whose worlds.families.FAMILY sets the ranges")
     gen.add_argument("--out", required=True, help="folder for FAMILY_SEED.yaml + .pgm")

@@ -3,8 +3,10 @@
 The distribution lists world families (:mod:`drl_nav.sim.families`) with weights and parameter ranges, and
 optionally map_server world files or folders of them.  Every ``episodes_per_world`` episodes (default: every
 episode) a new world is drawn: its family by weight, its seed from :data:`TRAINING_SEEDS` (never a validation
-seed).  A world whose resets find no reachable start and goal is drawn again, so the agent only ever meets
-solvable episodes.  The agent's input is still the paper's 24-value state; no map reaches it.
+seed).  A world whose resets find no reachable start and goal, or a seed that gives no acceptable world, is
+drawn again, so the agent only ever meets solvable episodes.  Every family's ranges are checked against the
+robot when the mix is built, so an impossible range stops training before its first episode.  The agent's
+input is still the paper's 24-value state; no map reaches it.
 
 Seeding: the mix owns one ``numpy.random.Generator``.  ``reset(seed)`` reseeds it, so the seed alone fixes the
 world and the episode; ``reset()`` continues its stream.  Every step's info carries ``world_family`` and
@@ -12,6 +14,7 @@ world and the episode; ``reset()`` continues its stream.  Every step's info carr
 """
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Tuple
@@ -20,7 +23,14 @@ import numpy as np
 
 from ..config import ConfigError, config_to_dict, suggest_key
 from ..sim import ResetError, SimConfig, World
-from ..sim.families import TRAINING_SEEDS, FamilyConfig, family_config, family_names, generate_world
+from ..sim.families import (
+    TRAINING_SEEDS,
+    FamilyConfig,
+    WorldDrawError,
+    family_config,
+    family_names,
+    generate_world,
+)
 from .action import ACTION_SIZE
 from .config import EnvConfig
 from .nav_env import NavEnv
@@ -62,12 +72,25 @@ class WorldMixConfig:
     """Episodes played in a world before the next is drawn (1: a new world every episode)."""
 
     def __post_init__(self) -> None:
+        if isinstance(self.episodes_per_world, bool) or not isinstance(self.episodes_per_world, int):
+            raise ConfigError("worlds.episodes_per_world must be an integer >= 1, got %r" % (self.episodes_per_world,))
         if self.episodes_per_world < 1:
             raise ConfigError("worlds.episodes_per_world must be >= 1")
-        if any(f.weight < 0.0 for f in self.families) or self.paths_weight < 0.0:
-            raise ConfigError("worlds: weights must be >= 0")
+        for share in self.families:
+            _check_weight("worlds.families.%s.weight" % share.name, share.weight)
+        _check_weight("worlds.paths_weight", self.paths_weight)
+        if self.paths and self.paths_weight == 0.0:
+            raise ConfigError("worlds.paths lists %d world(s) but worlds.paths_weight is 0, so none would ever be "
+                              "drawn: set paths_weight > 0 (their share against the families' weights)"
+                              % len(self.paths))
         if sum(f.weight for f in self.families) + (self.paths_weight if self.paths else 0.0) <= 0.0:
             raise ConfigError("worlds: at least one family or the paths need a positive weight")
+
+    def validate(self, robot_radius: float) -> None:
+        """Raise :class:`drl_nav.sim.families.FamilyConfigError` for a family whose ranges no world can satisfy
+        for a robot of ``robot_radius`` m (a door narrower than it...), whatever its weight."""
+        for share in self.families:
+            (share.config or family_config(share.name)).validate(share.name, robot_radius)
 
     @classmethod
     def from_yaml(cls, section: Optional[Mapping[str, Any]], source: str = "worlds") -> WorldMixConfig:
@@ -79,18 +102,24 @@ class WorldMixConfig:
                                   % (source, key, suggest_key(key, list(MIX_KEYS)), ", ".join(MIX_KEYS)))
         kwargs: Dict[str, Any] = {}
         if section.get("families") is not None:
+            families = section["families"]
+            if not isinstance(families, Mapping):
+                raise ConfigError("%s.families must map a family name to {weight, <its ranges>}, got %r"
+                                  % (source, families))
             shares = []
-            for name, values in dict(section["families"]).items():
+            for name, values in families.items():
                 values = dict(values or {})
-                weight = float(values.pop("weight", 1.0))
+                weight = _weight("%s.families.%s.weight" % (source, name), values.pop("weight", 1.0))
                 shares.append(FamilyShare(name, weight, family_config(name, values, "%s.families.%s" % (source, name))))
             kwargs["families"] = tuple(shares)
         paths = section.get("paths") or ()
+        if not isinstance(paths, (str, list, tuple)):
+            raise ConfigError("%s.paths must be a world or a list of worlds and folders, got %r" % (source, paths))
         kwargs["paths"] = (paths,) if isinstance(paths, str) else tuple(str(p) for p in paths)
         if "paths_weight" in section:
-            kwargs["paths_weight"] = float(section["paths_weight"])
+            kwargs["paths_weight"] = _weight("%s.paths_weight" % source, section["paths_weight"])
         if "episodes_per_world" in section:
-            kwargs["episodes_per_world"] = int(section["episodes_per_world"])
+            kwargs["episodes_per_world"] = section["episodes_per_world"]
         return cls(**kwargs)
 
     def to_dict(self) -> Dict[str, Any]:
@@ -99,6 +128,19 @@ class WorldMixConfig:
                              for f in self.families},
                 "paths": list(self.paths), "paths_weight": self.paths_weight,
                 "episodes_per_world": self.episodes_per_world}
+
+
+def _weight(name: str, value: Any) -> float:
+    """A YAML weight as a float (:class:`ConfigError` for anything but a finite number >= 0)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError("%s must be a finite number >= 0, got %r" % (name, value))
+    _check_weight(name, float(value))
+    return float(value)
+
+
+def _check_weight(name: str, value: float) -> None:
+    if not (math.isfinite(value) and value >= 0.0):  # NaN or inf would make the draw's probabilities NaN
+        raise ConfigError("%s must be a finite number >= 0, got %r" % (name, value))
 
 
 def world_files(paths: Tuple[str, ...]) -> List[Tuple[str, World]]:
@@ -128,6 +170,7 @@ class WorldMixEnv:
         self.config = config or EnvConfig()
         self.sim_config = sim_config or SimConfig()
         self.observation_size = state_size(self.config)
+        self.mix.validate(self.sim_config.robot.radius)
         self.rng = np.random.default_rng(seed)
         self._files = world_files(self.mix.paths)
         self._file_envs: Dict[str, NavEnv] = {}
@@ -142,7 +185,12 @@ class WorldMixEnv:
         self.worlds_drawn = 0
         """Worlds drawn so far (rejected ones included)."""
         # A first world at once, so that the simulator can be inspected before the first reset.
-        self._draw_world()
+        for _ in range(MAX_WORLD_DRAWS):
+            if self._draw_world():
+                break
+        else:
+            raise ResetError("world mix: %d draws in a row gave no world; check the families' ranges"
+                             % MAX_WORLD_DRAWS)
 
     @classmethod
     def from_recipe(cls, section: Optional[Mapping[str, Any]], seed: Optional[int] = 0, config: EnvConfig = None,
@@ -159,7 +207,8 @@ class WorldMixEnv:
             self._left = 0
         for _ in range(MAX_WORLD_DRAWS):
             if self._left <= 0:
-                self._draw_world()
+                if not self._draw_world():  # this seed gave no acceptable world: another one
+                    continue
                 self._left = self.mix.episodes_per_world
             episode_seed = int(self.rng.integers(0, 2 ** 31))
             try:
@@ -170,30 +219,35 @@ class WorldMixEnv:
             self._left -= 1
             info.update(world_family=self.world_family, world=self._env.world.name, episode_seed=episode_seed)
             return obs, info
-        raise ResetError("world mix: %d worlds in a row had no solvable episode; check the families' ranges"
-                         % MAX_WORLD_DRAWS)
+        raise ResetError("world mix: %d worlds in a row had no solvable episode or could not be drawn; check the "
+                         "families' ranges" % MAX_WORLD_DRAWS)
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         obs, reward, terminated, truncated, info = self._env.step(action)
         info.update(world_family=self.world_family, world=self._env.world.name)
         return obs, reward, terminated, truncated, info
 
-    def _draw_world(self) -> None:
+    def _draw_world(self) -> bool:
+        """Draw the next world; False (the current world kept) when its seed gave no acceptable world."""
         index = int(self.rng.choice(len(self._probabilities), p=self._probabilities))
         self.worlds_drawn += 1
         families = self.mix.families
         if index < len(families):
             share = families[index]
             seed = int(self.rng.integers(TRAINING_SEEDS.start, TRAINING_SEEDS.stop))
-            generated = generate_world(share.name, seed, config=share.config, robot=self.sim_config.robot)
+            try:
+                generated = generate_world(share.name, seed, config=share.config, robot=self.sim_config.robot)
+            except WorldDrawError:
+                return False
             self._env = NavEnv(generated.world, self.config, self.sim_config, seed=seed)
             self.world_family = share.name
-            return
+            return True
         group, world = self._files[index - len(families)]
         if world.path not in self._file_envs:
             self._file_envs[world.path] = NavEnv(world, self.config, self.sim_config, seed=0)
         self._env = self._file_envs[world.path]
         self.world_family = group
+        return True
 
     # ------------------------------------------------------------------------------------------ NavEnv's view
     @property

@@ -8,10 +8,18 @@ from .maze import MazeConfig
 from .office import OfficeConfig
 from .open_space import OpenConfig
 from .pillars import PillarsConfig
-from .registry import FAMILIES, TRAINING_SEEDS, VALIDATION_SEEDS, family_config, family_names, generate_world
+from .registry import (
+    FAMILIES,
+    TRAINING_SEEDS,
+    VALIDATION_SEEDS,
+    WorldDrawError,
+    family_config,
+    family_names,
+    generate_world,
+)
 
 __all__ = [
     "FAMILIES", "CorridorsConfig", "FamilyConfig", "FamilyConfigError", "GeneratedWorld", "MazeConfig",
-    "OfficeConfig", "OpenConfig", "PillarsConfig", "TRAINING_SEEDS", "VALIDATION_SEEDS", "family_config",
-    "family_names", "generate_world", "passable_width", "reachable_share", "write_world",
+    "OfficeConfig", "OpenConfig", "PillarsConfig", "TRAINING_SEEDS", "VALIDATION_SEEDS", "WorldDrawError",
+    "family_config", "family_names", "generate_world", "passable_width", "reachable_share", "write_world",
 ]

@@ -1,7 +1,8 @@
 """The ``maze`` family: perfect mazes (one route between any two cells) and braided ones (loops, fewer dead ends).
 
 The maze is a grid of square cells of side passage + wall, carved by a seeded depth-first search; braiding
-then opens a wall at a drawn share of the dead ends.  The map's size is rounded down to whole cells.
+then opens a wall at a drawn share of the dead ends.  The map's size is rounded down to whole cells, so a side
+drawn near 8 m can come out up to one cell (passage + wall) smaller.
 """
 from __future__ import annotations
 

@@ -12,7 +12,16 @@ import numpy as np
 
 from ...config import ConfigError, build_config, suggest_key
 from ..config import RobotConfig
-from .base import Drawing, FamilyConfig, FamilyConfigError, GeneratedWorld, draw, finish_world, largest_free_region
+from .base import (
+    Drawing,
+    FamilyConfig,
+    FamilyConfigError,
+    GeneratedWorld,
+    check_size,
+    draw,
+    finish_world,
+    largest_free_region,
+)
 from .corridors import CorridorsConfig, draw_corridors
 from .maze import MazeConfig, draw_maze
 from .office import OfficeConfig, draw_office
@@ -26,6 +35,11 @@ VALIDATION_SEEDS = range(1_000_000_000, 1_001_000_000)
 MAX_DRAWS = 20
 """Worlds drawn from one seed's stream before giving up (a draw whose free space is mostly closed pockets is
 drawn again)."""
+
+
+class WorldDrawError(FamilyConfigError):
+    """Valid parameters, but this seed's stream gave no acceptable world in MAX_DRAWS draws (a world mix draws
+    another seed; tighter ranges make it likelier)."""
 
 
 class Family(NamedTuple):
@@ -64,9 +78,11 @@ def generate_world(family: str, seed: int, size: Optional[Tuple[float, float]] =
                    config: Optional[FamilyConfig] = None, robot: Optional[RobotConfig] = None) -> GeneratedWorld:
     """Draw the world of ``family`` for ``seed``: deterministic, in memory (``.write(DIR)`` saves it).
 
-    ``size`` (width, height) in m fixes the map's size (a family may round it down to its grid); ``None``
-    draws both from the config's ``size_range``.  ``config`` defaults to the family's defaults, ``robot``
-    to the default robot, whose footprint every opening must pass (:class:`FamilyConfigError` otherwise).
+    ``size`` (width, height) in m, each side in :data:`~drl_nav.sim.families.base.SIZE_LIMITS` (8-20 m), fixes
+    the map's size (a family may round it down to its grid, never below 8 m); ``None`` draws both from the
+    config's ``size_range``.  ``config`` defaults to the family's defaults, ``robot`` to the default robot,
+    whose footprint every opening must pass (:class:`FamilyConfigError` otherwise).  :class:`WorldDrawError`
+    when no acceptable world comes from this seed.
     """
     entry = _family(family)
     config = config if config is not None else entry.config()
@@ -74,8 +90,8 @@ def generate_world(family: str, seed: int, size: Optional[Tuple[float, float]] =
         raise ConfigError("family '%s' takes a %s, got a %s" % (family, entry.config.__name__, type(config).__name__))
     radius = (robot or RobotConfig()).radius
     config.validate(family, radius)
-    if size is not None and min(size) < 4.0:
-        raise FamilyConfigError("%s: size %s is below 4 m" % (family, list(size)))
+    if size is not None:
+        check_size(family, size)
     rng = np.random.default_rng([int(seed), _family_key(family)])
     best = None
     for _ in range(MAX_DRAWS):
@@ -88,14 +104,14 @@ def generate_world(family: str, seed: int, size: Optional[Tuple[float, float]] =
             best = drawing
             break
     if best is None:
-        raise FamilyConfigError("%s seed %d: no world in %d draws keeps %.0f %% of its free space in one region "
-                                "covering %.0f %% of the map; loosen the family's ranges"
-                                % (family, seed, MAX_DRAWS, 100 * config.min_reachable_share,
-                                   100 * config.min_free_share))
+        raise WorldDrawError("%s seed %d: no world in %d draws keeps %.0f %% of its free space in one region "
+                             "covering %.0f %% of the map; loosen the family's ranges"
+                             % (family, seed, MAX_DRAWS, 100 * config.min_reachable_share,
+                                100 * config.min_free_share))
     params = dict(best.params, reachable_share=round(space.reachable_share, 3), free_share=round(space.map_share, 3))
     world = finish_world(family, int(seed), best.sketch, best.scenario)
     return GeneratedWorld(family=family, seed=int(seed), world=world, params=params, description=best.description,
-                          config=config)
+                          config=config, size=None if size is None else (float(size[0]), float(size[1])))
 
 
 def _family_key(name: str) -> int:
