@@ -59,16 +59,16 @@ def _check_jobs(agents: Sequence[str], seeds: Sequence[int], epochs: Optional[in
     for agent in agents:
         for seed in seeds:
             run_configs(recipe, agent, seed, epochs=epochs, epoch_steps=epoch_steps)
-    if recipe.get("env"):
-        from .env import EnvConfig
-        from .env.overrides import apply_overrides
-        from .sim import SimConfig
+    from .env import EnvConfig
+    from .env.overrides import apply_overrides
+    from .sim import SimConfig
 
-        apply_overrides(EnvConfig(), SimConfig(), dict(recipe["env"]))
+    _, sim_config = apply_overrides(EnvConfig(), SimConfig(), dict(recipe.get("env") or {}))
     if recipe.get("worlds") is not None:
         from .env.world_mix import WorldMixConfig
 
-        WorldMixConfig.from_yaml(recipe["worlds"])
+        # The families' ranges against the robot too (a door narrower than it), as the trainer's mix checks them.
+        WorldMixConfig.from_yaml(recipe["worlds"]).validate(sim_config.robot.radius)
 
 
 def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds: str = "test1,test2,test3",

@@ -53,6 +53,8 @@ def test_experiment_refuses_an_unknown_suite(tmp_path):
     (["td3"], [0], "trainer: {eval_episodes: 0}", "trainer: eval_episodes must be an integer >= 1, got 0"),
     (["td3"], [0], "env: {max_stepz: 10}", "max_stepz"),
     (["td3"], [0], "worlds: {families: {ofice: {weight: 1.0}}}", "ofice"),
+    (["td3"], [0], "worlds: {families: {maze: {weight: 1.0}, office: {weight: 0.01, door_width_range: [0.3, 0.4]}}}",
+     "door"),
 ])
 def test_experiment_checks_every_run_before_any_starts(tmp_path, agents, seeds, recipe, message):
     """A bad agent, seed or recipe fails the call at once: no job trains and no folder is written."""
