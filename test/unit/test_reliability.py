@@ -88,6 +88,7 @@ MALFORMED = [
     ("scenario.max_steps", 300.7, "an integer"),
     ("scenario.spawn_region", [0.5, 0.5, 9.5], "list of 4 numbers"),
     ("scenario.spawn_region", [20.0, 20.0, 30.0, 30.0], "outside the map"),
+    ("scenario.movers", {"count": 2, "region": [20.0, 20.0, 30.0, 30.0]}, "outside the map"),
     ("scenario.start", [0.02, 5.0, 0.0], "inside a wall"),
     ("scenario.goal", [50.0, 5.0], "outside the map"),
     ("name", ["x"], "a string"),

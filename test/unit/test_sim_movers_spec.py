@@ -98,8 +98,6 @@ def test_a_scripted_mover_faster_than_its_speed_range_stops_short_of_the_robot(b
 
 
 @pytest.mark.parametrize("movers, message", [
-    ("    count: 2\n    region: [10.0, 10.0, 12.0, 12.0]", r"scenario.movers.region': \[10.0, 10.0, 12.0, 12.0\] lies "
-                                                           r"outside the map \(x 0..6 m, y 0..6 m\)"),
     ("    count: 1\n    region: [2.0, 2.0, 2.2, 2.2]", "every shape drawn was wider or taller than movers.region"),
     ("    count: 1\n    motion: patrol\n    region: [2.0, 2.0, 2.8, 2.8]", "no route from it .* at least 1 m"),
     ("    count: 60", "of 60 in 300 tries: none was clear of the map, the start, the goal and the other movers"),

@@ -103,7 +103,7 @@ def check_scenario_fits_map(path: str, scenario: Scenario, grid: OccupancyGrid) 
             raise WorldFileError("%s: key 'scenario.%s': (%g, %g) is inside a wall (an occupied or unknown cell "
                                  "of the map)" % (path, key, x, y))
     for key, region in (("spawn_region", scenario.spawn_region), ("goal_region", scenario.goal_region),
-                        ("boxes.region", scenario.boxes.region)):
+                        ("boxes.region", scenario.boxes.region), ("movers.region", scenario.movers.region)):
         if region is not None and not (region[0] < bounds[2] and region[2] > bounds[0]
                                        and region[1] < bounds[3] and region[3] > bounds[1]):
             raise WorldFileError("%s: key 'scenario.%s': %s lies outside the map (x %g..%g m, y %g..%g m)"
