@@ -53,13 +53,19 @@ def test_movers_of_an_unseeded_reset_follow_the_simulators_seed_under_numpy_befo
     assert old_numpy[0] == old_numpy[1] == seeded
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_a_patrol_mover_blocked_as_it_lands_on_its_waypoint_turns_back(backend, monkeypatch, tmp_path):
+def _disc_mover_room(backend, monkeypatch, tmp_path, movers, speed):
+    """A reset simulator of the test room with discs of 0.2 m at ``speed`` m/s and the ``movers`` keys given."""
     use_backend(backend, monkeypatch)
-    movers = ("    count: 1\n    motion: patrol\n    shape: disc\n    radius_range: [0.2, 0.2]\n"
-              "    speed_range: [0.5, 0.5]\n    clearance: 0.0")
+    movers += ("\n    shape: disc\n    radius_range: [0.2, 0.2]\n    speed_range: [%g, %g]\n    clearance: 0.0"
+               % (speed, speed))
     sim = Simulator(room(tmp_path, movers))
     sim.reset(0)
+    return sim
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_patrol_mover_blocked_as_it_lands_on_its_waypoint_turns_back(backend, monkeypatch, tmp_path):
+    sim = _disc_mover_room(backend, monkeypatch, tmp_path, "    count: 1\n    motion: patrol", 0.5)
     mover = sim.movers
     first, second = mover.routes[0]
     along = (second - first) / np.hypot(*(second - first))
@@ -80,11 +86,7 @@ def test_a_patrol_mover_blocked_as_it_lands_on_its_waypoint_turns_back(backend, 
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_scripted_mover_faster_than_its_speed_range_stops_short_of_the_robot(backend, monkeypatch, tmp_path):
-    use_backend(backend, monkeypatch)
-    movers = ("    count: 2\n    shape: disc\n    radius_range: [0.2, 0.2]\n    speed_range: [0.1, 0.1]\n"
-              "    clearance: 0.0")
-    sim = Simulator(room(tmp_path, movers))
-    sim.reset(0)
+    sim = _disc_mover_room(backend, monkeypatch, tmp_path, "    count: 2", 0.1)
     sim.pose = Pose2D(3.0, 1.5, 0.0)  # away from the start's keep-out disc: only the robot can stop it
     sim.set_command(0.0, 0.0)
     sim.movers.set_mover(0, 3.0, 4.5, 0.0, -3.0)  # 3 m/s, at the robot
