@@ -127,3 +127,12 @@ def test_short_barn_run_with_dwa(cache, tmp_path):
     wide = run_barn(["dwa"], str(tmp_path / "wide"), indices=[1], runs=1, max_steps=30, jobs=1, progress=False,
                     footprint_radius=2.5)
     assert wide["unreachable"] == [1] and wide["agents"]["dwa"]["all"]["unreachable_rate"] == 1.0
+
+
+def test_world_selection_has_no_duplicates_and_no_silent_empty_range(cache, tmp_path):
+    assert select_worlds("1-3,2,3") == [1, 2, 3]
+    with pytest.raises(ValueError, match="--barn-worlds.*10-5"):
+        select_worlds("10-5")
+    # A world named twice is played once: its runs are not counted twice.
+    summary = run_barn(["dwa"], str(tmp_path / "out"), indices=[1, 1], runs=1, max_steps=5, jobs=1, progress=False)
+    assert summary["worlds"] == [1] and summary["agents"]["dwa"]["all"]["n_runs"] == 1

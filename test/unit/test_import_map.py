@@ -115,3 +115,29 @@ def test_cli_errors_without_traceback(tmp_path):
                                str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
         assert done.returncode != 0
         assert source.name in done.stderr and "Traceback" not in done.stderr
+
+
+def test_16_bit_png_read_like_map_server(tmp_path):
+    # map_server's SDL_image strips a 16-bit PNG to its high byte; the same map at 8 and 16 bits decodes alike.
+    room = _room()
+    eight, _, _ = read_map_server_map(_write_map(tmp_path, room, name="room8", suffix=".png"))
+    sixteen_bit = room.astype(np.uint16) * 256 + 200  # the low byte is dropped
+    sixteen, _, _ = read_map_server_map(_write_map(tmp_path, sixteen_bit, name="room16", suffix=".png"))
+    assert np.array_equal(sixteen.values, eight.values)
+
+
+def test_import_never_overwrites_its_own_source(tmp_path):
+    # `worlds import maps/lab.yaml --out maps/` would replace the source YAML (and lab.pgm, its image) with the
+    # trinary copy: a scale map's grey cells and its mode would be lost.  It is refused, naming the file.
+    pixels = _room()
+    pixels[20:30, 20:30] = 120
+    source = _write_map(tmp_path, pixels, name="lab", mode="scale")
+    before = {name: (tmp_path / name).read_bytes() for name in ("lab.yaml", "lab.pgm")}
+    with pytest.raises(WorldImportError, match="lab.yaml: .*would overwrite"):
+        import_world(source, str(tmp_path))
+    picture = _write_map(tmp_path, pixels, name="office", suffix=".pgm")
+    with pytest.raises(WorldImportError, match="would overwrite"):
+        import_world(picture, str(tmp_path / "out"), name="../office")
+    assert {name: (tmp_path / name).read_bytes() for name in before} == before
+    result = import_world(source, str(tmp_path), name="lab_world")  # another name in the same folder is fine
+    assert result.yaml_path.endswith("lab_world.yaml")

@@ -41,7 +41,7 @@ HAND_WORLD = """<?xml version='1.0'?>
     <include><uri>model://no_such_model_here</uri><pose>9 9 0 0 0 0</pose></include>
     %s
     <state world_name='default'>
-      <model name='wall'><pose>-3 -3 0.5 0 0 0</pose></model>
+      <model name='wall'><pose>1 1 0.5 0 0 0</pose></model>
     </state>
   </world>
 </sdf>
@@ -89,7 +89,7 @@ def test_hand_world_shapes_poses_and_skips(tmp_path):
     assert obstacles.skipped["outside the height band 0.05-2.00 m"] == 1
     assert obstacles.skipped["include not found"] == 1
     assert obstacles.skipped["ground plane (plane geometry)"] == 1
-    assert obstacles.ignored["light"] == 1 and obstacles.ignored["<state> section (saved poses)"] == 1
+    assert obstacles.ignored["light"] == 1
     assert len(obstacles.warnings) == 1 and "model://no_such_model_here" in obstacles.warnings[0]
     summary = obstacles.summary()
     assert "4 obstacles" in summary and "non-static" in summary and "include not found" in summary
@@ -121,7 +121,7 @@ def test_hand_world_raster_cells(tmp_path):
     assert _occupied(grid, 4.0, 1.0) and _occupied(grid, 4.15, 1.0) and not _occupied(grid, 4.3, 1.0)
     assert not _occupied(grid, 5.0, 0.0)
     assert _occupied(grid, 0.5, 3.5) and not _occupied(grid, 1.0, 3.0)
-    # Skipped models are not drawn: the movable box, the mesh, the lamp above the band, the <state> pose.
+    # Skipped models are not drawn: the movable box, the mesh, the lamp above the band.
     assert not _occupied(grid, 3.0, 3.0) and not _occupied(grid, 4.0, 3.0) and not _occupied(grid, 4.0, 4.0)
     assert result.world.scenario.start == (1.0, 2.2, 0.0) and result.world.scenario.goal == (5.5, 2.2)
 
@@ -183,3 +183,112 @@ def test_bad_sdf_inputs_name_the_file(tmp_path):
     blocked_start = ImportConfig(resolution=0.1, scenario=ScenarioSpec(start=(1.0, 1.0, 0.0), goal=(4.5, 2.2)))
     with pytest.raises(WorldImportError, match="hand.world: start"):
         import_world(hand, str(tmp_path / "out"), blocked_start)
+
+
+def _box_model(name, pose, size="1 1 1", extra="", pose_attrs=""):
+    return ("<model name='%s'><static>1</static><pose%s>%s</pose>%s<link name='l'><collision name='c'>"
+            "<geometry><box><size>%s</size></box></geometry></collision></link></model>"
+            % (name, pose_attrs, pose, extra, size))
+
+
+def _world(body, version="1.7"):
+    return "<sdf version='%s'><world name='w'>%s</world></sdf>" % (version, body)
+
+
+def _centre(footprint):
+    if footprint.is_disc:
+        return tuple(footprint.centre)
+    return tuple(np.mean(np.asarray(footprint.vertices), axis=0))
+
+
+def _centres(obstacles):
+    return {f.name: _centre(f) for f in obstacles.footprints}
+
+
+def test_state_section_places_models_as_gazebo_does(tmp_path):
+    # Gazebo classic applies a world's first <state> when it loads it: model and link poses (world frame),
+    # its insertions and its deletions.  A model moved in the state is where the robot meets it.
+    state = """<state world_name='w'>
+      <model name='moved'><pose frame=''>5 5 0.5 0 0 0</pose><scale>1 1 1</scale>
+        <link name='l'><pose frame=''>5 5 0.5 0 0 0</pose></link></model>
+      <model name='pose_only'><pose>-4 0 0.5 0 0 0</pose></model>
+      <model name='kept'><pose>0 3 0.5 0 0 0</pose><link name='l'><pose>0 3 0.5 0 0 0</pose></link></model>
+      <insertions>%s</insertions>
+      <deletions><name>gone</name></deletions>
+    </state>""" % _box_model("inserted", "7 -2 0.5 0 0 0")
+    source = _write(tmp_path, "saved.world", _world(
+        _box_model("moved", "0 0 0.5 0 0 0") + _box_model("pose_only", "0 -3 0.5 0 0 0")
+        + _box_model("kept", "0 3 0.5 0 0 0") + _box_model("gone", "9 9 0.5 0 0 0") + state, version="1.6"))
+    obstacles = read_sdf_obstacles(source)
+    centres = _centres(obstacles)
+    assert sorted(centres) == ["inserted::l::c", "kept::l::c", "moved::l::c", "pose_only::l::c"]
+    assert centres["moved::l::c"] == pytest.approx((5.0, 5.0))
+    assert centres["pose_only::l::c"] == pytest.approx((-4.0, 0.0))  # links follow their model's state pose
+    assert centres["kept::l::c"] == pytest.approx((0.0, 3.0))
+    assert centres["inserted::l::c"] == pytest.approx((7.0, -2.0))
+    assert obstacles.skipped["deleted by the <state> section"] == 1
+    assert any("<state>" in w and "2 models" in w for w in obstacles.warnings)
+
+
+def test_sdf_1_9_quaternion_pose(tmp_path):
+    # rotation_format quat_xyzw (SDF 1.9): a 2 x 0.2 m bar turned 90 degrees about z lies along y.
+    source = _write(tmp_path, "quat.sdf", _world(_box_model(
+        "bar", "1 2 0.5 0 0 0.7071068 0.7071068", size="2 0.2 1", pose_attrs=" rotation_format='quat_xyzw'"),
+        version="1.9"))
+    bar = read_sdf_obstacles(source).footprints[0]
+    xmin, ymin, xmax, ymax = bar.bounds()
+    assert (xmin, xmax) == pytest.approx((0.9, 1.1), abs=1e-6) and (ymin, ymax) == pytest.approx((1.0, 3.0), abs=1e-6)
+    zero = _box_model("b", "0 0 0 0 0 0 0", pose_attrs=" rotation_format='quat_xyzw'")
+    bad = _write(tmp_path, "bad.sdf", _world(zero))
+    with pytest.raises(WorldImportError, match="bad.sdf: model 'b' <pose>: .*quaternion"):
+        read_sdf_obstacles(bad)
+
+
+def test_pose_relative_to_any_frame_in_its_scope(tmp_path):
+    sphere = "<collision name='c'><pose>0 0 0.5 0 0 0</pose><geometry><sphere><radius>0.2</radius></sphere>" \
+             "</geometry></collision>"
+    body = """
+      <frame name='corner'><pose>10 0 0 0 0 0</pose></frame>
+      %s
+      %s
+      <model name='robotless'><static>1</static><pose>0 20 0 0 0 1.5707963267948966</pose>
+        <link name='early'><pose relative_to='late'>1 0 0 0 0 0</pose>%s</link>
+        <link name='late'><pose>3 0 0 0 0 0</pose></link>
+        <frame name='mount' attached_to='late'><pose>0 2 0 0 0 0</pose></frame>
+        <link name='on_mount'><pose relative_to='mount'>0 0 0 0 0 0</pose>%s</link>
+        <model name='inner'><pose>0 -5 0 0 0 0</pose>
+          <link name='l'><pose>1 0 0 0 0 0</pose></link></model>
+        <link name='by_nested'><pose relative_to='inner::l'>0 1 0 0 0 0</pose>%s</link>
+      </model>""" % (_box_model("at_corner", "1 0 0.5 0 0 0", pose_attrs=" relative_to='corner'"),
+                     _box_model("beside", "0 3 0 0 0 0", pose_attrs=" relative_to='at_corner'"),
+                     sphere, sphere, sphere)
+    obstacles = read_sdf_obstacles(_write(tmp_path, "frames.sdf", _world(body, version="1.8")))
+    centres = _centres(obstacles)
+    assert centres["at_corner::l::c"] == pytest.approx((11.0, 0.0))  # a world <frame>
+    assert centres["beside::l::c"] == pytest.approx((11.0, 3.0))  # another model, declared before it
+    # In the model yawed 90 degrees at (0, 20): model-frame points (x, y) land at (-y, 20 + x).
+    assert centres["robotless::early::c"] == pytest.approx((0.0, 24.0))  # a link declared after it
+    assert centres["robotless::on_mount::c"] == pytest.approx((-2.0, 23.0))  # a <frame> attached to a link
+    assert centres["robotless::by_nested::c"] == pytest.approx((4.0, 21.0))  # a nested model's link (SDF 1.8)
+    assert obstacles.warnings == []
+    cycle = _world("<model name='m'><static>1</static><link name='a'><pose relative_to='b'>0 0 0 0 0 0</pose>"
+                   "</link><link name='b'><pose relative_to='a'>0 0 0 0 0 0</pose>%s</link></model>" % sphere)
+    with pytest.raises(WorldImportError, match="cycle.sdf: model 'm'.*relative_to.*cycle"):
+        read_sdf_obstacles(_write(tmp_path, "cycle.sdf", cycle))
+
+
+def test_fixed_start_and_goal_step_limit_covers_the_route(tmp_path):
+    # Start and goal 2 m apart on either side of a 6 m wall: the route around it is nearly 7 m, so a limit
+    # drawn from the 2 m between them (40 steps of 0.1 m) would time every episode out.
+    wall = _model("wall", "0 0 0.5 0 0 0", "<box><size>0.2 6 1</size></box>")
+    source = _write(tmp_path, "wall.world", "<sdf version='1.6'><world name='w'>%s</world></sdf>" % wall)
+    spec = ScenarioSpec(start=(-1.0, 0.0, 0.0), goal=(1.0, 0.0))
+    scenario = import_world(source, str(tmp_path / "out"), ImportConfig(resolution=0.05, margin=1.5,
+                                                                         scenario=spec)).world.scenario
+    route = 2 * math.hypot(1.0, 3.25)  # around the wall's end, beyond the footprint
+    assert scenario.max_steps * 0.1 >= route
+    # A goal right behind the robot still leaves time to turn round (pi rad at 1 rad/s).
+    behind = ScenarioSpec(start=(-1.0, 0.0, 0.0), goal=(-1.5, 0.0))
+    scenario = import_world(source, str(tmp_path / "out2"), ImportConfig(resolution=0.05, margin=1.5,
+                                                                          scenario=behind)).world.scenario
+    assert scenario.max_steps * 0.1 >= math.pi / 1.0 + 0.5

@@ -171,7 +171,8 @@ def run_barn(models: Sequence[str], out: str, source: Optional[str] = None, runs
              protocol: BarnProtocol = None, torch_threads: Optional[int] = 1) -> Dict[str, Any]:
     """Run the BARN protocol for ``models`` (+ DWA unless ``baseline`` is False); returns the summary.
 
-    ``source``: a BARN folder or tarball (default: the shipped one); ``indices``: a subset of worlds;
+    ``source``: a BARN folder or tarball (default: the shipped one); ``indices``: a subset of worlds (each
+    played once, however often it is named);
     ``footprint_radius`` (m) replaces the robot's radius in the simulator, the reachability check and
     DWA; ``max_steps`` shortens the 100 s limit (quick runs only).
     """
@@ -187,7 +188,7 @@ def run_barn(models: Sequence[str], out: str, source: Optional[str] = None, runs
         sim_config = dataclasses.replace(sim_config, robot=dataclasses.replace(sim_config.robot,
                                                                                radius=float(footprint_radius)))
         dwa_config = dataclasses.replace(dwa_config, robot_radius=float(footprint_radius))
-    worlds = load_barn_worlds(source, indices, protocol)
+    worlds = load_barn_worlds(source, None if indices is None else sorted(set(indices)), protocol)
     reachable = reachable_worlds(worlds, sim_config)
     agents = load_agents(models, dwa_config=dwa_config)
     loaded = {w.index: World.load(w.path) for w in worlds}
@@ -288,8 +289,8 @@ def format_barn_tables(summary: Dict[str, Any]) -> str:
 
 
 def select_worlds(spec: Optional[str]) -> Optional[List[int]]:
-    """World indices of a ``--barn-worlds`` value: 'all' or None (every world in the source), 'train',
-    'validation' (:func:`barn_split`), or indices and ranges such as '1,5,10-20'."""
+    """World indices, ascending and each once, of a ``--barn-worlds`` value: 'all' or None (every world in the
+    source), 'train', 'validation' (:func:`barn_split`), or indices and ranges such as '1,5,10-20'."""
     if spec is None or spec.strip() in ("", "all"):
         return None
     spec = spec.strip()
@@ -300,11 +301,14 @@ def select_worlds(spec: Optional[str]) -> Optional[List[int]]:
     try:
         for item in spec.split(","):
             low, _, high = item.strip().partition("-")
-            indices += list(range(int(low), int(high or low) + 1))
+            first, last = int(low), int(high or low)
+            if last < first:  # would select nothing, silently
+                raise ValueError(item)
+            indices += list(range(first, last + 1))
     except ValueError:
-        raise ValueError("--barn-worlds: expected all, train, validation or indices like 1,5,10-20; got '%s'"
-                         % spec) from None
-    return indices
+        raise ValueError("--barn-worlds: expected all, train, validation or indices like 1,5,10-20 (ranges "
+                         "low-high); got '%s'" % spec) from None
+    return sorted(set(indices))
 
 
 def run_barn_suite(options: SuiteOptions) -> Dict[str, Any]:

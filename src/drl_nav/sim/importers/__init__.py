@@ -18,7 +18,7 @@ from typing import List, Optional, Sequence, Tuple
 
 from ..config import SimConfig
 from ..world import World
-from .map_yaml import read_map_server_map
+from .map_yaml import map_image_path, read_map_server_map
 from .raster import rasterise_footprints
 from .sdf import SdfObstacles, WorldImportError, read_sdf_obstacles
 from .world_writer import ScenarioSpec, make_scenario, write_world
@@ -75,6 +75,8 @@ def import_sdf_world(source: str, out_dir: str, config: ImportConfig = None, nam
                      data: Optional[bytes] = None) -> ImportResult:
     """Rasterise the SDF world ``source`` (or ``data``, its bytes) into ``out_dir/<name>.yaml`` + ``.pgm``."""
     config = config or ImportConfig()
+    name = name or os.path.splitext(os.path.basename(source))[0]
+    refuse_overwriting_inputs(source, out_dir, name, [source])
     if data is None:
         if not os.path.isfile(source):
             raise WorldImportError("%s: file not found" % source)
@@ -87,7 +89,6 @@ def import_sdf_world(source: str, out_dir: str, config: ImportConfig = None, nam
     spec = config.scenario
     points = [tuple(p[:2]) for p in (spec.start, spec.goal) if p is not None]
     grid = rasterise_footprints(obstacles.footprints, config.resolution, config.margin, points, source)
-    name = name or os.path.splitext(os.path.basename(source))[0]
     description = "Imported from the Gazebo world %s: %d obstacles" % (os.path.basename(source),
                                                                       len(obstacles.footprints))
     return _finish(source, data, out_dir, name, grid, config, description, obstacles.summary(), obstacles.warnings,
@@ -97,16 +98,28 @@ def import_sdf_world(source: str, out_dir: str, config: ImportConfig = None, nam
 def import_map_yaml(source: str, out_dir: str, config: ImportConfig = None, name: Optional[str] = None) -> ImportResult:
     """Re-write the map_server map ``source`` as a drl_nav world with a scenario in ``out_dir``."""
     config = config or ImportConfig()
-    grid, _, warnings = read_map_server_map(source)
+    grid, keys, warnings = read_map_server_map(source)
+    name = name or os.path.splitext(os.path.basename(source))[0]
+    refuse_overwriting_inputs(source, out_dir, name, [source, map_image_path(source, keys)])
     with open(source, "rb") as handle:
         data = handle.read()
-    name = name or os.path.splitext(os.path.basename(source))[0]
     free = int((grid.values == 0).sum())
     summary = "%s: %d x %d cells at %g m, %d free, %d occupied, %d unknown" % (
         os.path.basename(source), grid.width, grid.height, grid.resolution, free,
         int((grid.values == 100).sum()), int(grid.values.size - free - (grid.values == 100).sum()))
     description = "Imported from the map %s" % os.path.basename(source)
     return _finish(source, data, out_dir, name, grid, config, description, summary, warnings)
+
+
+def refuse_overwriting_inputs(source: str, out_dir: str, name: str, inputs: Sequence[str]) -> None:
+    """:class:`WorldImportError` when ``out_dir/name.yaml`` or ``.pgm`` is one of the import's ``inputs``
+    (``worlds import maps/lab.yaml --out maps/`` would replace the map it reads with its trinary copy)."""
+    inputs_real = {os.path.realpath(p) for p in inputs}
+    for suffix in (".yaml", ".pgm"):
+        output = os.path.join(out_dir, name + suffix)
+        if os.path.realpath(output) in inputs_real:
+            raise WorldImportError("%s: writing %s would overwrite the import's own input; choose another --out "
+                                   "or --name" % (source, output))
 
 
 def _finish(source: str, data: bytes, out_dir: str, name: str, grid, config: ImportConfig, description: str,

@@ -4,7 +4,7 @@ Keys: ``image`` (relative to the YAML), ``resolution`` (m/cell), ``origin`` ([x,
 lower-left pixel, m, rad), ``negate``, ``occupied_thresh``, ``free_thresh`` and ``mode``
 (``trinary``, the default; ``scale``; ``raw``).  Per pixel, the colour channels are averaged (the
 alpha channel too in trinary mode, as map_server does), inverted when ``negate`` is set, and
-``p = (255 - average) / 255``:
+``p = (255 - average) / 255`` (a 16-bit PNG is read by its high byte, as map_server's SDL_image does):
 
 * trinary: ``p > occupied_thresh`` -> 100, ``p < free_thresh`` -> 0, else -1 (unknown);
 * scale: the same ends, else ``1 + 98 (p - free) / (occupied - free)``; a transparent pixel is -1;
@@ -53,6 +53,12 @@ def decode_map_image(pixels: np.ndarray, mode: str, negate: bool, occupied_thres
     return values
 
 
+def map_image_path(path: str, data: Dict[str, Any]) -> str:
+    """The image file of the map ``path`` whose keys are ``data``: ``image``, relative to the YAML's folder."""
+    image = str(data["image"])
+    return image if os.path.isabs(image) else os.path.join(os.path.dirname(os.path.abspath(path)), image)
+
+
 def read_map_server_map(path: str) -> Tuple[OccupancyGrid, Dict[str, Any], List[str]]:
     """(grid, the YAML's keys, warnings) of a map_server map; errors name the file and the key."""
     data = read_yaml(path)
@@ -82,14 +88,16 @@ def read_map_server_map(path: str) -> Tuple[OccupancyGrid, Dict[str, Any], List[
         raise WorldImportError("%s: need 0 <= free_thresh < occupied_thresh <= 1, got %g and %g"
                                % (path, free, occupied))
     image = str(data["image"])
-    image_path = image if os.path.isabs(image) else os.path.join(os.path.dirname(os.path.abspath(path)), image)
+    image_path = map_image_path(path, data)
     if not os.path.isfile(image_path):
         raise WorldImportError("%s: key 'image': image file '%s' not found" % (path, image))
     pixels = cv2.imread(image_path, cv2.IMREAD_UNCHANGED)
     if pixels is None:
         raise WorldImportError("%s: key 'image': cannot read '%s' as an image" % (path, image))
+    if pixels.dtype == np.uint16:  # SDL_image, map_server's loader, keeps the high byte of 16-bit PNGs
+        pixels = (pixels >> 8).astype(np.uint8)
     if pixels.dtype != np.uint8:
-        raise WorldImportError("%s: key 'image': expected an 8-bit image, got %s" % (path, pixels.dtype))
+        raise WorldImportError("%s: key 'image': expected an 8- or 16-bit image, got %s" % (path, pixels.dtype))
     values = decode_map_image(pixels, mode, negate, occupied, free)
     grid = OccupancyGrid(values[::-1].copy(), resolution, (origin[0], origin[1], 0.0))  # row 0 = lowest y
     return grid, data, warnings

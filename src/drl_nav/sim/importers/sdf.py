@@ -4,13 +4,13 @@ What is drawn: every collision with ``box``, ``cylinder`` or ``sphere`` geometry
 its model, link and collision poses composed (nested models too, roll and pitch included: a tilted
 shape's footprint is its projection).  ``<include>`` elements are resolved through the model path
 (``model://name`` in ``model_paths``, ``$GAZEBO_MODEL_PATH``, ``~/.gazebo/models`` and the world's
-folder); one that cannot be resolved gives one warning naming it and is skipped.  The ``<state>``
-section (Gazebo's saved copy of the same poses), lights, the ground plane and non-static models are
-left out; everything left out is counted in :class:`SdfObstacles` with the reason.
+folder); one that cannot be resolved gives one warning naming it and is skipped.  The world's first
+``<state>`` section is applied as Gazebo classic applies it when it loads the world: its model and
+link poses (world frame) win over the models' ``<pose>``, its insertions are drawn and its deletions
+are not.  Lights, the ground plane and non-static models are left out; everything left out is counted
+in :class:`SdfObstacles` with the reason.
 
-Poses follow SDF: ``x y z roll pitch yaw`` (rad, or degrees with ``degrees="true"``), rotation
-``Rz(yaw) Ry(pitch) Rx(roll)``, each relative to its parent (``relative_to`` may name the model or one
-of its links).
+Poses and ``relative_to`` frames follow SDF 1.4-1.9 (:mod:`.sdf_frames`).
 """
 from __future__ import annotations
 
@@ -19,11 +19,13 @@ import os
 import xml.etree.ElementTree as ET
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..occupancy import WorldFileError
+from .errors import WorldImportError
+from .sdf_frames import FrameScope, Matrix, SavedState, floats, pose_matrix, read_pose, read_state
+from .sdf_includes import ModelPath
 
 SHAPES = ("box", "cylinder", "sphere")
 """Collision geometries that are drawn."""
@@ -31,10 +33,6 @@ SHAPES = ("box", "cylinder", "sphere")
 BUILTIN_INCLUDES = {"model://ground_plane": ("ground plane (plane geometry)", "skipped"),
                     "model://sun": ("light", "ignored")}
 """Includes of Gazebo's own models that hold no obstacle: (what, the counter it goes to)."""
-
-
-class WorldImportError(WorldFileError):
-    """A world or map cannot be imported; the message names the file and the reason."""
 
 
 @dataclass(frozen=True)
@@ -77,9 +75,10 @@ class SdfObstacles:
     skipped: Counter = field(default_factory=Counter)
     """reason -> count of collisions or models left out."""
     ignored: Counter = field(default_factory=Counter)
-    """World elements that hold no obstacles (lights, the ``<state>`` section) -> count."""
+    """World elements that hold no obstacles (lights) -> count."""
     warnings: List[str] = field(default_factory=list)
-    """One line per include that could not be resolved."""
+    """One line per include that could not be resolved, per unknown ``relative_to`` frame, and one when
+    the ``<state>`` section moves models away from their ``<pose>``."""
     models: int = 0
     """Models read (included ones too)."""
 
@@ -94,45 +93,6 @@ class SdfObstacles:
         return line + "; skipped: %s; ignored: %s" % (skipped or "nothing", ignored or "nothing")
 
 
-Matrix = np.ndarray
-
-
-def pose_matrix(values: Sequence[float]) -> Matrix:
-    """4x4 transform of an SDF pose ``x y z roll pitch yaw`` (m, rad): rotation Rz(yaw) Ry(pitch) Rx(roll)."""
-    x, y, z, roll, pitch, yaw = (list(values) + [0.0] * 6)[:6]
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    transform = np.eye(4)
-    transform[:3, :3] = [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                         [-sp, cp * sr, cp * cr]]
-    transform[:3, 3] = [x, y, z]
-    return transform
-
-
-def _floats(text: Optional[str], source: str, count: int) -> List[float]:
-    try:
-        values = [float(v) for v in (text or "").split()]
-    except ValueError as exc:
-        raise WorldImportError("%s: malformed numbers '%s'" % (source, (text or "").strip())) from exc
-    if len(values) != count:
-        raise WorldImportError("%s: expected %d numbers, got '%s'" % (source, count, (text or "").strip()))
-    return values
-
-
-def _pose_of(element: ET.Element, source: str) -> Tuple[Matrix, str]:
-    """(transform, relative_to) of ``element``'s ``<pose>`` child (identity and '' when it has none)."""
-    pose = element.find("pose")
-    if pose is None or not (pose.text or "").strip():
-        return np.eye(4), ""
-    values = _floats(pose.text, "%s <pose>" % source, 6)
-    if pose.get("degrees", "false").strip().lower() in ("true", "1"):
-        values = values[:3] + [math.radians(v) for v in values[3:]]
-    relative_to = (pose.get("relative_to") or pose.get("frame") or "").strip()
-    return pose_matrix(values), relative_to
-
-
 def _is_true(element: ET.Element, tag: str, default: bool = False) -> bool:
     child = element.find(tag)
     if child is None or child.text is None:
@@ -140,48 +100,24 @@ def _is_true(element: ET.Element, tag: str, default: bool = False) -> bool:
     return child.text.strip().lower() in ("1", "true")
 
 
-class _ModelPath:
-    """Finds ``model://name`` (or a path) of an ``<include>`` on the model path; caches parsed models."""
+class _Model:
+    """One model of the world, read but not yet drawn: its pose in its parent's scope and its own frames."""
 
-    def __init__(self, world_dir: str, extra: Sequence[str]) -> None:
-        env = [p for p in os.environ.get("GAZEBO_MODEL_PATH", "").split(os.pathsep) if p]
-        home = os.path.join(os.path.expanduser("~"), ".gazebo", "models")
-        self.dirs = [d for d in list(extra) + env + [home, world_dir, os.path.join(world_dir, "models")]
-                     if os.path.isdir(d)]
-        self.world_dir = world_dir
-
-    def model_dir(self, uri: str) -> Optional[str]:
-        uri = uri.strip()
-        if uri.startswith("model://"):
-            name = uri[len("model://"):].strip("/")
-            for folder in self.dirs:
-                candidate = os.path.join(folder, name)
-                if os.path.isdir(candidate):
-                    return candidate
-            return None
-        path = uri[len("file://"):] if uri.startswith("file://") else uri
-        if not os.path.isabs(path):
-            path = os.path.join(self.world_dir, path)
-        return path if os.path.isdir(path) else None
-
-    @staticmethod
-    def model_file(folder: str) -> Optional[str]:
-        config = os.path.join(folder, "model.config")
-        names: List[str] = []
-        if os.path.isfile(config):
-            try:
-                names = [(e.text or "").strip() for e in ET.parse(config).getroot().iter("sdf")]
-            except ET.ParseError:
-                names = []
-        for name in [n for n in names if n] + ["model.sdf"]:
-            candidate = os.path.join(folder, name)
-            if os.path.isfile(candidate):
-                return candidate
-        return None
+    def __init__(self, element: ET.Element, name: str, pose: Matrix, relative_to: str, static: Optional[bool],
+                 scope: FrameScope, models: List[_Model]) -> None:
+        self.element = element
+        self.name = name
+        self.pose = pose
+        self.relative_to = relative_to
+        self.static = static
+        """An ``<include>``'s ``<static>``; None: the model's own."""
+        self.scope = scope
+        self.models = models
+        """Nested and included models."""
 
 
 class _Reader:
-    def __init__(self, result: SdfObstacles, model_path: _ModelPath, include_non_static: bool,
+    def __init__(self, result: SdfObstacles, model_path: ModelPath, include_non_static: bool,
                  height_band: Tuple[float, float]) -> None:
         self.result = result
         self.model_path = model_path
@@ -189,45 +125,133 @@ class _Reader:
         self.height_band = height_band
         self._warned: set = set()
 
-    def model(self, element: ET.Element, parent: Matrix, static: Optional[bool], prefix: str = "",
-              pose_override: Optional[Matrix] = None) -> None:
-        name = prefix + element.get("name", "?")
-        source = "%s: model '%s'" % (self.result.path, name)
-        self.result.models += 1
-        local = pose_override if pose_override is not None else _pose_of(element, source)[0]
-        model_T = parent @ local
-        is_static = _is_true(element, "static") if static is None else static
-        links: Dict[str, Matrix] = {}
-        for link in element.findall("link"):
-            link_local, relative_to = _pose_of(link, "%s link '%s'" % (source, link.get("name", "?")))
-            links[link.get("name", "")] = self._relative(links, relative_to, name, source) @ link_local
-        for link in element.findall("link"):
-            link_T = model_T @ links[link.get("name", "")]
-            for collision in link.findall("collision"):
-                label = "%s::%s::%s" % (name, link.get("name", "?"), collision.get("name", "?"))
-                col_local, relative_to = _pose_of(collision, "%s collision '%s'" % (source, label))
-                if relative_to and relative_to != link.get("name"):
-                    col_T = model_T @ self._relative(links, relative_to, name, source) @ col_local
-                else:
-                    col_T = link_T @ col_local
-                self.collision(collision, col_T, label, is_static)
-        for child in element.findall("model"):
-            self.model(child, model_T, True if is_static else None, prefix=name + "::")
-        for include in element.findall("include"):
-            self.include(include, model_T, prefix=name + "::")
+    # ------------------------------------------------------------------ reading models and their frames
+    def world(self, container: ET.Element) -> None:
+        """Draw every model of ``container`` (a ``<world>``, or an ``<sdf>`` holding models), with the
+        world's first ``<state>`` applied as Gazebo applies it: its insertions, deletions and poses."""
+        path = self.result.path
+        saved, inserted, deleted = read_state(container, path)
+        scope = FrameScope("%s: world" % path, self.result.warnings, ("world",))
+        models = []
+        for element in list(container) + inserted:
+            if element.tag == "frame":
+                self._add_frame(scope, element, "%s: world" % path)
+                continue
+            model = self.read_model(element, "") if element.tag in ("model", "include") else None
+            if model is None:
+                if element.tag == "light":
+                    self.result.ignored["light"] += 1
+                elif element.tag in ("actor", "population"):
+                    self.result.skipped["<%s> (not drawn)" % element.tag] += 1
+                continue
+            if model.name in deleted:
+                self.result.skipped["deleted by the <state> section"] += 1
+                continue
+            scope.add(model.name, model.pose, model.relative_to, model.scope)
+            models.append(model)
+        moved = []
+        for model in models:
+            transform = scope.resolve(model.name)
+            state = saved.get(model.name)
+            if state is not None and state.pose is not None:
+                if float(np.abs(state.pose - transform).max()) > 1e-6:
+                    moved.append(model.name)
+                transform = state.pose
+            self.draw(model, transform, False, "", state)
+        if moved:
+            self.result.warnings.append(
+                "%s: the <state> section places %d models elsewhere than their <pose> (%s); drawn where the "
+                "state puts them, as Gazebo does" % (path, len(moved), ", ".join("'%s'" % n for n in moved[:3])
+                                                     + (", ..." if len(moved) > 3 else "")))
 
-    def _relative(self, links: Dict[str, Matrix], relative_to: str, model_name: str, source: str) -> Matrix:
-        """Model-frame transform of the frame a pose is ``relative_to`` ('' or the model: identity)."""
-        if not relative_to or relative_to in ("__model__", model_name, model_name.split("::")[-1]):
-            return np.eye(4)
-        if relative_to in links:
-            return links[relative_to]
-        key = ("relative_to", source, relative_to)
-        if key not in self._warned:
-            self._warned.add(key)
-            self.result.warnings.append("%s: pose relative_to '%s' is not the model or one of its links; "
-                                        "read as relative to the model" % (source, relative_to))
-        return np.eye(4)
+    def read_model(self, element: ET.Element, prefix: str) -> Optional[_Model]:
+        """A ``<model>`` (or the model an ``<include>`` names, None when it has none) with its frames read."""
+        static: Optional[bool] = None
+        if element.tag == "include":
+            included = self._included(element)
+            if included is None:
+                return None
+            model, name = included
+            static = _is_true(element, "static") if element.find("static") is not None else None
+            where = "%s: include '%s'" % (self.result.path, element.findtext("uri", "").strip())
+            # The include's own pose places the model; without one, the model file's pose does (in the parent).
+            pose, relative_to = read_pose(element if element.find("pose") is not None else model, where)
+            if element.find("pose") is None:
+                relative_to = ""
+        else:
+            model, name = element, element.get("name", "?")
+            pose, relative_to = read_pose(model, "%s: model '%s'" % (self.result.path, prefix + name))
+        label = prefix + name
+        source = "%s: model '%s'" % (self.result.path, label)
+        scope = FrameScope(source, self.result.warnings, ("__model__", name))
+        for link in model.findall("link"):
+            link_pose, link_relative_to = read_pose(link, "%s link '%s'" % (source, link.get("name", "?")))
+            scope.add(link.get("name", ""), link_pose, link_relative_to)
+        for frame in model.findall("frame"):
+            self._add_frame(scope, frame, source)
+        children = [self.read_model(child, label + "::") for child in model if child.tag in ("model", "include")]
+        children = [child for child in children if child is not None]
+        for child in children:
+            scope.add(child.name, child.pose, child.relative_to, child.scope)
+        return _Model(model, name, pose, relative_to, static, scope, children)
+
+    @staticmethod
+    def _add_frame(scope: FrameScope, frame: ET.Element, source: str) -> None:
+        """An explicit ``<frame>``: its pose is relative to its ``attached_to`` unless it says otherwise."""
+        pose, relative_to = read_pose(frame, "%s frame '%s'" % (source, frame.get("name", "?")))
+        scope.add(frame.get("name", ""), pose, relative_to or (frame.get("attached_to") or "").strip())
+
+    def _included(self, include: ET.Element) -> Optional[Tuple[ET.Element, str]]:
+        """(the ``<model>`` element, its name) of an ``<include>``; None, counted and warned once, when the URI
+        is Gazebo's ground plane or sun or cannot be resolved."""
+        uri = (include.findtext("uri") or "").strip()
+        if uri.rstrip("/") in BUILTIN_INCLUDES:  # Gazebo's own ground plane and sun, not on a model path
+            what, counter = BUILTIN_INCLUDES[uri.rstrip("/")]
+            getattr(self.result, counter)[what] += 1
+            return None
+        model = self.model_path.load(uri)
+        if model is None:
+            self.result.skipped["include not found"] += 1
+            if uri not in self._warned:
+                self._warned.add(uri)
+                self.result.warnings.append("%s: cannot resolve include '%s' (not on the model path: %s); skipped"
+                                            % (self.result.path, uri or "<no uri>",
+                                               os.pathsep.join(self.model_path.dirs) or "empty"))
+            return None
+        name = (include.findtext("name") or "").strip() or model.get("name", "?")
+        return model, name
+
+    # ------------------------------------------------------------------ drawing
+    def draw(self, model: _Model, transform: Matrix, parent_static: bool, prefix: str,
+             state: Optional[SavedState]) -> None:
+        """Draw ``model`` at ``transform`` (world frame); ``state``: its saved state, whose link poses win."""
+        self.result.models += 1
+        label = prefix + model.name
+        own_static = _is_true(model.element, "static") if model.static is None else model.static
+        is_static = parent_static or own_static
+        links = state.links if state is not None else {}
+
+        def frame_transform(name: str) -> Matrix:
+            return links[name] if name in links else transform @ model.scope.resolve(name)
+
+        for link in model.element.findall("link"):
+            link_name = link.get("name", "")
+            link_transform = frame_transform(link_name)
+            for collision in link.findall("collision"):
+                name = "%s::%s::%s" % (label, link.get("name", "?"), collision.get("name", "?"))
+                local, relative_to = read_pose(collision, "%s: model '%s' collision '%s'"
+                                               % (self.result.path, label, name))
+                if relative_to and relative_to != link_name:
+                    self.collision(collision, frame_transform(relative_to) @ local, name, is_static)
+                else:
+                    self.collision(collision, link_transform @ local, name, is_static)
+        for child in model.models:
+            child_state = state.models.get(child.name) if state is not None else None
+            if child_state is not None and child_state.pose is not None:
+                child_transform = child_state.pose
+            else:
+                child_transform = transform @ model.scope.resolve(child.name)
+            self.draw(child, child_transform, is_static, label + "::", child_state)
 
     def collision(self, collision: ET.Element, transform: Matrix, label: str, static: bool) -> None:
         geometry = collision.find("geometry")
@@ -249,47 +273,17 @@ class _Reader:
             return
         self.result.footprints.append(footprint)
 
-    def include(self, include: ET.Element, parent: Matrix, prefix: str = "") -> None:
-        uri = (include.findtext("uri") or "").strip()
-        if uri.rstrip("/") in BUILTIN_INCLUDES:  # Gazebo's own ground plane and sun, not on a model path
-            what, counter = BUILTIN_INCLUDES[uri.rstrip("/")]
-            getattr(self.result, counter)[what] += 1
-            return
-        source = "%s: include '%s'" % (self.result.path, uri)
-        folder = self.model_path.model_dir(uri) if uri else None
-        model_file = self.model_path.model_file(folder) if folder else None
-        model = None
-        if model_file is not None:
-            try:
-                root = ET.parse(model_file).getroot()
-                model = root if root.tag == "model" else root.find("model")
-            except ET.ParseError:
-                model = None
-        if model is None:
-            self.result.skipped["include not found"] += 1
-            if uri not in self._warned:
-                self._warned.add(uri)
-                self.result.warnings.append("%s: cannot resolve include '%s' (not on the model path: %s); skipped"
-                                            % (self.result.path, uri or "<no uri>",
-                                               os.pathsep.join(self.model_path.dirs) or "empty"))
-            return
-        if include.find("name") is not None:
-            model.set("name", (include.findtext("name") or "").strip())
-        static = _is_true(include, "static") if include.find("static") is not None else None
-        override = _pose_of(include, source)[0] if include.find("pose") is not None else None
-        self.model(model, parent, static, prefix=prefix, pose_override=override)
-
 
 def footprint_of(kind: str, shape: ET.Element, transform: Matrix, label: str, source: str) -> Footprint:
     """The ground footprint of one box / cylinder / sphere placed by ``transform`` (4x4, world frame)."""
     rotation, origin = transform[:3, :3], transform[:3, 3]
     upright = abs(rotation[2, 2]) > 1.0 - 1e-9
     if kind == "sphere":
-        radius = _floats(shape.findtext("radius"), "%s <sphere><radius>" % source, 1)[0]
+        radius = floats(shape.findtext("radius"), "%s <sphere><radius>" % source, 1)[0]
         return Footprint(label, kind, (origin[2] - radius, origin[2] + radius), (origin[0], origin[1]), radius)
     if kind == "cylinder":
-        radius = _floats(shape.findtext("radius"), "%s <cylinder><radius>" % source, 1)[0]
-        length = _floats(shape.findtext("length"), "%s <cylinder><length>" % source, 1)[0]
+        radius = floats(shape.findtext("radius"), "%s <cylinder><radius>" % source, 1)[0]
+        length = floats(shape.findtext("length"), "%s <cylinder><length>" % source, 1)[0]
         z_half = abs(rotation[2, 2]) * length / 2.0 + math.hypot(rotation[2, 0], rotation[2, 1]) * radius
         z_range = (origin[2] - z_half, origin[2] + z_half)
         if upright:
@@ -300,7 +294,7 @@ def footprint_of(kind: str, shape: ET.Element, transform: Matrix, label: str, so
         circle = np.stack([ring * np.cos(angles), ring * np.sin(angles), np.zeros_like(angles)], axis=1)
         local = np.vstack([circle + [0.0, 0.0, length / 2.0], circle - [0.0, 0.0, length / 2.0]])
     else:
-        size = _floats(shape.findtext("size"), "%s <box><size>" % source, 3)
+        size = floats(shape.findtext("size"), "%s <box><size>" % source, 3)
         signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
         local = signs * np.asarray(size) / 2.0
     points = local @ rotation.T + origin
@@ -357,17 +351,11 @@ def read_sdf_obstacles(path: str, text: Optional[str] = None, model_paths: Seque
     result = SdfObstacles(path=path)
     if len(worlds) > 1:
         result.warnings.append("%s: %d <world> elements; only the first is read" % (path, len(worlds)))
-    reader = _Reader(result, _ModelPath(os.path.dirname(os.path.abspath(path)), model_paths),
+    reader = _Reader(result, ModelPath(os.path.dirname(os.path.abspath(path)), model_paths),
                      include_non_static, height_band)
-    for element in container:
-        if element.tag == "model":
-            reader.model(element, np.eye(4), None)
-        elif element.tag == "include":
-            reader.include(element, np.eye(4))
-        elif element.tag == "state":
-            result.ignored["<state> section (saved poses)"] += 1
-        elif element.tag == "light":
-            result.ignored["light"] += 1
-        elif element.tag in ("actor", "population"):
-            result.skipped["<%s> (not drawn)" % element.tag] += 1
+    reader.world(container)
     return result
+
+
+__all__ = ["Footprint", "SdfObstacles", "WorldImportError", "convex_hull", "footprint_of", "pose_matrix",
+           "read_sdf_obstacles"]

@@ -20,6 +20,7 @@ from ..config import SimConfig
 from ..geometry import inflate
 from ..occupancy import FREE, OCCUPIED, OccupancyGrid
 from ..scenario import Region, Scenario
+from ..shortest_path import distance_field
 from ..simulator import ResetError, Simulator
 from ..world import World
 from .sdf import WorldImportError
@@ -39,10 +40,11 @@ class ScenarioSpec:
     goal: Optional[Tuple[float, float]] = None
     """Fixed goal (x, y), m; ``None``: a random goal in the free space each episode."""
     max_steps: Optional[int] = None
-    """Step limit; ``None``: ``steps_per_extent`` times the free space's width + height over the
-    distance of one control step at v_max."""
+    """Step limit; ``None``: ``steps_per_extent`` times the control steps at v_max of the free space's
+    width + height (random start or goal), or of the footprint's shortest route from the fixed start to
+    the fixed goal plus a half turn at omega_max."""
     steps_per_extent: float = 2.0
-    """Factor of the step limit drawn from the map's size (2: twice an L-shaped tour of the free space)."""
+    """Factor of the default step limit (2: twice the tour, room for detours)."""
     min_goal_distance: float = 1.5
     """Smallest start-goal distance of random episodes, m."""
     check_resets: int = 5
@@ -65,6 +67,36 @@ def largest_free_region(grid: OccupancyGrid, robot_radius: float) -> Tuple[Regio
     return region, area * grid.resolution ** 2
 
 
+ROUTE_GRID_SIDE = 400
+"""Largest side (cells) of the grid :func:`route_length` measures on; a bigger map is coarsened to it."""
+
+
+def route_length(grid: OccupancyGrid, start: Sequence[float], goal: Sequence[float], robot_radius: float) -> float:
+    """Length of the footprint's shortest route from ``start`` to ``goal``, m (for a step limit): measured by
+    :func:`drl_nav.sim.shortest_path.distance_field` on the map inflated by ``robot_radius`` and coarsened to
+    at most ``ROUTE_GRID_SIDE`` cells a side (a coarse cell is free when any of its cells is, so a passage
+    stays open).  The straight line when there is no route (the scenario check reports that)."""
+    straight = math.hypot(goal[0] - start[0], goal[1] - start[1])
+    free = ~inflate(grid.blocked, robot_radius / grid.resolution)
+    factor = max(1, int(math.ceil(max(free.shape) / ROUTE_GRID_SIDE)))
+    rows, cols = -(-free.shape[0] // factor) * factor, -(-free.shape[1] // factor) * factor
+    padded = np.zeros((rows, cols), dtype=bool)
+    padded[:free.shape[0], :free.shape[1]] = free
+    coarse = padded.reshape(rows // factor, factor, cols // factor, factor).any(axis=(1, 3))
+    cell = grid.resolution * factor
+
+    def cell_of(point: Sequence[float]) -> Tuple[int, int]:
+        row, col = grid.world_to_cell(point[0], point[1])
+        return row // factor, col // factor
+
+    (r0, c0), (r1, c1) = cell_of(start), cell_of(goal)
+    if not (0 <= r0 < coarse.shape[0] and 0 <= c0 < coarse.shape[1] and 0 <= r1 < coarse.shape[0]
+            and 0 <= c1 < coarse.shape[1] and coarse[r0, c0] and coarse[r1, c1]):
+        return straight
+    length = float(distance_field(coarse, (r1, c1), cell)[r0, c0])
+    return max(length, straight) if math.isfinite(length) else straight
+
+
 def make_scenario(grid: OccupancyGrid, spec: ScenarioSpec, sim_config: SimConfig, source: str,
                   check: bool = True) -> Scenario:
     """The scenario of an imported grid, checked unless ``check`` is False (see the module docstring)."""
@@ -77,12 +109,13 @@ def make_scenario(grid: OccupancyGrid, spec: ScenarioSpec, sim_config: SimConfig
     if spec.max_steps is not None:
         max_steps = int(spec.max_steps)
     else:
-        if region is None:
-            width, height = abs(spec.goal[0] - spec.start[0]), abs(spec.goal[1] - spec.start[1])
+        robot, period = sim_config.robot, sim_config.control_period
+        if region is None:  # the route, and a half turn in case the goal lies behind the start's heading
+            route = route_length(grid, spec.start, spec.goal, robot.radius)
+            steps = route / (robot.v_max * period) + math.pi / (robot.omega_max * period)
         else:
-            width, height = region[2] - region[0], region[3] - region[1]
-        step = sim_config.robot.v_max * sim_config.control_period
-        max_steps = max(int(math.ceil(spec.steps_per_extent * (width + height) / step)), 1)
+            steps = ((region[2] - region[0]) + (region[3] - region[1])) / (robot.v_max * period)
+        max_steps = max(int(math.ceil(spec.steps_per_extent * steps)), 1)
     try:
         scenario = Scenario(
             start=None if spec.start is None else tuple(float(v) for v in spec.start),
