@@ -59,3 +59,24 @@ def test_missing_image_and_keys_name_the_file(tmp_path):
         load_map(path)
     with pytest.raises(WorldFileError, match="not found"):
         load_map(str(tmp_path / "absent.yaml"))
+
+
+def test_load_map_reads_rgba_and_16_bit_images_as_map_server_and_the_importer_do(tmp_path):
+    """map_server averages alpha in with the colours in trinary mode and keeps a 16-bit PNG's high byte: an
+    opaque grey 205 is then free (its average 217.5 gives p = 0.147 < 0.196), as the importer reads it."""
+    import cv2
+
+    from drl_nav.sim.importers.map_yaml import read_map_server_map
+    from drl_nav.sim.occupancy import load_map
+
+    rgba = np.zeros((2, 2, 4), dtype=np.uint8)
+    rgba[..., :3], rgba[..., 3] = 205, 255
+    rgba[0, 0, :3] = 0  # one wall pixel
+    cv2.imwrite(str(tmp_path / "rgba.png"), rgba)
+    cv2.imwrite(str(tmp_path / "deep.png"), rgba[..., 0].astype(np.uint16) * 257)
+    for image, expected in (("rgba.png", FREE), ("deep.png", UNKNOWN)):
+        path = tmp_path / (image + ".yaml")
+        path.write_text("image: %s\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\n" % image)
+        grid = load_map(str(path))
+        assert grid.values[1, 1] == expected and grid.values[1, 0] == OCCUPIED  # rows flipped: image row 0 on top
+        np.testing.assert_array_equal(grid.values, read_map_server_map(str(path))[0].values)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, Optional, Tuple
 
 import cv2
 import numpy as np
@@ -86,18 +86,55 @@ class OccupancyGrid:
         return OccupancyGrid(self.values.copy(), self.resolution, self.origin)
 
 
+def decode_map_image(pixels: np.ndarray, mode: str, negate: bool, occupied_thresh: float,
+                     free_thresh: float) -> np.ndarray:
+    """ROS OccupancyGrid values (int8, rows top-down as in the image) of an 8-bit image under map_server's
+    ``mode`` (``trinary``, ``scale`` or ``raw``).
+
+    Per pixel the colour channels are averaged (the alpha channel too in trinary mode, as map_server's
+    image loader does), inverted when ``negate`` is set, and ``p = (255 - average) / 255``: ``p >
+    occupied_thresh`` is 100, ``p < free_thresh`` is 0, the rest -1 (trinary) or ``1 + 98 (p - free) /
+    (occupied - free)`` (scale; a transparent pixel is -1); in raw mode the average itself is the value."""
+    pixels = np.asarray(pixels)
+    channels = 1 if pixels.ndim == 2 else pixels.shape[2]
+    has_alpha = channels in (2, 4)
+    if pixels.ndim == 2:
+        average = pixels.astype(np.float64)
+    elif mode == "trinary" or not has_alpha:
+        average = pixels.astype(np.float64).mean(axis=2)
+    else:
+        average = pixels[:, :, :-1].astype(np.float64).mean(axis=2)
+    if negate:
+        average = 255.0 - average
+    if mode == "raw":
+        raw = np.rint(average).astype(np.int32)
+        return np.where(raw == 0, FREE, np.where(raw <= 100, raw, UNKNOWN)).astype(np.int8)
+    p = (255.0 - average) / 255.0
+    values = np.full(p.shape, UNKNOWN, dtype=np.int8)
+    if mode == "scale":
+        ratio = (p - free_thresh) / (occupied_thresh - free_thresh)
+        scaled = np.clip(np.rint(1.0 + 98.0 * ratio), 1, 99).astype(np.int8)
+        transparent = pixels[:, :, -1] == 0 if has_alpha else np.zeros(p.shape, dtype=bool)
+        values = np.where(transparent, UNKNOWN, scaled).astype(np.int8)
+    values[p > occupied_thresh] = OCCUPIED
+    values[p < free_thresh] = FREE
+    return values
+
+
 def occupancy_from_image(
     pixels: np.ndarray, negate: bool, occupied_thresh: float, free_thresh: float
 ) -> np.ndarray:
     """map_server's trinary rule on an image (rows top-down); returns int8 values, rows top-down."""
-    pixels = np.asarray(pixels, dtype=np.float64)
-    if pixels.ndim == 3:
-        pixels = pixels.mean(axis=2)
-    p = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
-    values = np.full(p.shape, UNKNOWN, dtype=np.int8)
-    values[p > occupied_thresh] = OCCUPIED
-    values[p < free_thresh] = FREE
-    return values
+    return decode_map_image(pixels, "trinary", negate, occupied_thresh, free_thresh)
+
+
+def read_map_pixels(image_path: str) -> Optional[np.ndarray]:
+    """The image's pixels as map_server's loader sees them: 8-bit, the high byte of a 16-bit PNG (as SDL_image
+    keeps it); None where the file cannot be read as an image.  Other depths are returned unchanged."""
+    pixels = cv2.imread(image_path, cv2.IMREAD_UNCHANGED)
+    if pixels is not None and pixels.dtype == np.uint16:
+        pixels = (pixels >> 8).astype(np.uint8)
+    return pixels
 
 
 def read_yaml(path: str) -> Dict[str, Any]:
@@ -143,13 +180,11 @@ def load_map(path: str, data: Dict[str, Any] = None) -> OccupancyGrid:
         raise WorldFileError("%s: key 'mode': expected trinary (the simulator reads maps in map_server's trinary "
                              "mode), got %r" % (path, mode))
     image_path = image if os.path.isabs(image) else os.path.join(os.path.dirname(os.path.abspath(path)), image)
-    pixels = cv2.imread(image_path, cv2.IMREAD_UNCHANGED)
+    pixels = read_map_pixels(image_path)
     if pixels is None:
         raise WorldFileError("%s: key 'image': cannot read image '%s'" % (path, image))
-    if pixels.ndim == 3 and pixels.shape[2] == 4:  # map_server ignores alpha in trinary mode
-        pixels = pixels[:, :, :3]
     if pixels.dtype != np.uint8:
-        raise WorldFileError("%s: key 'image': expected an 8-bit image, got %s" % (path, pixels.dtype))
+        raise WorldFileError("%s: key 'image': expected an 8- or 16-bit image, got %s" % (path, pixels.dtype))
     values = occupancy_from_image(pixels, negate, occupied, free)
     return OccupancyGrid(values[::-1].copy(), resolution, origin)  # flip: row 0 = lowest y
 

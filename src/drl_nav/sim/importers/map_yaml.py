@@ -15,42 +15,12 @@ from __future__ import annotations
 import os
 from typing import Any, Dict, List, Tuple
 
-import cv2
 import numpy as np
 
-from ..occupancy import FREE, MAP_KEYS, OCCUPIED, UNKNOWN, OccupancyGrid, read_yaml
+from ..occupancy import MAP_KEYS, OccupancyGrid, decode_map_image, read_map_pixels, read_yaml
 from .sdf import WorldImportError
 
 MODES = ("trinary", "scale", "raw")
-
-
-def decode_map_image(pixels: np.ndarray, mode: str, negate: bool, occupied_thresh: float,
-                     free_thresh: float) -> np.ndarray:
-    """ROS OccupancyGrid values (int8, rows top-down as in the image) of an 8-bit image under ``mode``."""
-    pixels = np.asarray(pixels)
-    channels = 1 if pixels.ndim == 2 else pixels.shape[2]
-    has_alpha = channels in (2, 4)
-    if pixels.ndim == 2:
-        average = pixels.astype(np.float64)
-    elif mode == "trinary" or not has_alpha:
-        average = pixels.astype(np.float64).mean(axis=2)
-    else:
-        average = pixels[:, :, :-1].astype(np.float64).mean(axis=2)
-    if negate:
-        average = 255.0 - average
-    if mode == "raw":
-        raw = np.rint(average).astype(np.int32)
-        return np.where(raw == 0, FREE, np.where(raw <= 100, raw, UNKNOWN)).astype(np.int8)
-    p = (255.0 - average) / 255.0
-    values = np.full(p.shape, UNKNOWN, dtype=np.int8)
-    if mode == "scale":
-        ratio = (p - free_thresh) / (occupied_thresh - free_thresh)
-        scaled = np.clip(np.rint(1.0 + 98.0 * ratio), 1, 99).astype(np.int8)
-        transparent = pixels[:, :, -1] == 0 if has_alpha else np.zeros(p.shape, dtype=bool)
-        values = np.where(transparent, UNKNOWN, scaled).astype(np.int8)
-    values[p > occupied_thresh] = OCCUPIED
-    values[p < free_thresh] = FREE
-    return values
 
 
 def map_image_path(path: str, data: Dict[str, Any]) -> str:
@@ -91,11 +61,9 @@ def read_map_server_map(path: str) -> Tuple[OccupancyGrid, Dict[str, Any], List[
     image_path = map_image_path(path, data)
     if not os.path.isfile(image_path):
         raise WorldImportError("%s: key 'image': image file '%s' not found" % (path, image))
-    pixels = cv2.imread(image_path, cv2.IMREAD_UNCHANGED)
+    pixels = read_map_pixels(image_path)
     if pixels is None:
         raise WorldImportError("%s: key 'image': cannot read '%s' as an image" % (path, image))
-    if pixels.dtype == np.uint16:  # SDL_image, map_server's loader, keeps the high byte of 16-bit PNGs
-        pixels = (pixels >> 8).astype(np.uint8)
     if pixels.dtype != np.uint8:
         raise WorldImportError("%s: key 'image': expected an 8- or 16-bit image, got %s" % (path, pixels.dtype))
     values = decode_map_image(pixels, mode, negate, occupied, free)
