@@ -343,7 +343,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="--suite: runs per world (barn default 2: nominal + one with 0.02 m laser noise)")
     ev.add_argument("--footprint-radius", type=float, default=None,
                     help="--suite: robot footprint radius, m (default: the robot's 0.25; a Jackal: 0.33)")
-    ev.add_argument("--out", required=True, help="output directory")
+    ev.add_argument("--out", required=True,
+                    help="output directory (made if missing; an earlier evaluation's files there, bags included, "
+                         "are replaced)")
     ev.set_defaults(func=cmd_evaluate)
 
     ex = sub.add_parser("experiment", help="train and evaluate every agent over several seeds: mean ± sd")

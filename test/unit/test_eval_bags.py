@@ -195,3 +195,20 @@ def test_sigint_to_evaluate_record_bags_leaves_only_whole_episodes(tmp_path, job
     assert not list(out.rglob("*.active"))
     problems = {p.name: complete_episode_problem(str(p)) for p in bags}
     assert not any(problems.values()), problems
+
+
+def test_an_episode_bag_does_not_depend_on_what_the_env_played_before(tmp_path):
+    """The env's clock runs on over episodes (other agents', other chunks under --jobs); a bag is stamped from its
+    episode's reset, so one episode gives one bag however the episodes were scheduled."""
+    world = World.load("test1")
+    first, later = episode_plan(world, episodes=2, seed=11)
+    fresh = bag_path(str(tmp_path / "fresh"), "dwa", "test1", later.index)
+    run_episode(WorldEnvs(world, max_steps=STEPS), DWAPolicy(), later, bag_path=fresh)
+    envs = WorldEnvs(world, max_steps=STEPS)
+    run_episode(envs, DWAPolicy(), first)  # another episode on the same env first
+    after = bag_path(str(tmp_path / "after"), "dwa", "test1", later.index)
+    run_episode(envs, DWAPolicy(), later, bag_path=after)
+    with open(fresh, "rb") as a, open(after, "rb") as b:
+        assert a.read() == b.read()
+    dt = envs.get(0.0, 0.0).simulator.config.dt
+    assert read_bag_summary(after)["start"] == pytest.approx(dt, abs=1e-9)  # the reset, one tick in

@@ -2,9 +2,12 @@
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
+import pytest
 
+from drl_nav.config import ConfigError
 from drl_nav.eval.episodes.policies import LearnedPolicy, load_agents, training_log_path
 
 
@@ -61,7 +64,8 @@ def test_load_agents_names_a_second_model_of_one_type_by_its_folder(tmp_path):
 def test_a_second_model_in_a_folder_named_after_its_agent_is_named_by_the_folder_above(tmp_path):
     save_untrained(tmp_path / "models" / "td3", "td3")
     save_untrained(tmp_path / "models" / "generalist" / "td3", "td3")
-    checkpoint = tmp_path / "models" / "generalist" / "td3" / "checkpoints" / "best.pt"
+    save_untrained(tmp_path / "models" / "generalist" / "td3", "td3", name="last.pt")
+    checkpoint = tmp_path / "models" / "generalist" / "td3" / "checkpoints" / "last.pt"
     agents = load_agents([str(tmp_path / "models" / "td3"), str(tmp_path / "models" / "generalist" / "td3"),
                           str(checkpoint)])
     assert [a.name for a in agents] == ["td3", "td3@generalist", "td3@models-generalist"]
@@ -77,10 +81,22 @@ def test_the_shipped_paper_model_keeps_the_plain_name_wherever_it_is_listed(tmp_
 
 
 def test_two_runs_in_folders_of_one_name_get_different_names(tmp_path):
-    for run in ("scratch", "warm"):
+    runs = ("scratch", "warm", os.path.join("a", "warm"), os.path.join("b", "scratch"), os.path.join("c", "warm"))
+    for run in runs:
         save_untrained(tmp_path / run / "td3" / "seed_0", "td3")
-    runs = ("scratch", "warm", "warm", "scratch", "warm")
     agents = load_agents(["dwa"] + [str(tmp_path / run / "td3" / "seed_0") for run in runs])
     assert [a.name for a in agents] == ["dwa", "td3", "td3@seed_0", "td3@warm-seed_0", "td3@scratch-seed_0",
                                         "td3@seed_0-5"]
     assert agents[3].label == "TD3 (warm-seed_0)"
+
+
+def test_one_model_given_twice_is_refused_naming_both_arguments(tmp_path):
+    """``--model td3 --model models/td3`` (or a model and its checkpoint) would play one model twice, listed as two
+    agents; ``dwa`` twice likewise."""
+    save_untrained(tmp_path / "run", "td3")
+    folder, checkpoint = str(tmp_path / "run"), str(tmp_path / "run" / "checkpoints" / "best.pt")
+    with pytest.raises(ConfigError, match="--model %s and --model %s are the same model" % (
+            re.escape(folder), re.escape(checkpoint))):
+        load_agents([folder, "dwa", checkpoint])
+    with pytest.raises(ConfigError, match="--model dwa and --model dwa"):
+        load_agents(["dwa", "dwa"])

@@ -23,6 +23,7 @@ from .episodes.protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, 
 from .episodes.records import EpisodeRecord
 from .metrics.aggregate import Metrics, collect_metrics
 from .outputs.figures import make_figures
+from .outputs.out_dir import prepare_out
 from .outputs.report import (
     format_main_table,
     write_episodes_csv,
@@ -80,7 +81,9 @@ def evaluate(
 
     Writes ``metrics.json`` ({agent: {world: {...}}}), ``metrics.csv``, ``episodes.csv``,
     ``trajectories.json``, ``run.json`` (the settings), the figures and ``report.md`` into ``out``,
-    and prints the main table when ``print_table``.
+    and prints the main table when ``print_table``.  ``out`` must be writable (checked before any episode
+    runs); an earlier evaluation's files there, bags included, are removed first (:mod:`.outputs.out_dir`),
+    so that ``out`` holds this run's results only.
     """
     protocol = protocol or ProtocolConfig()
     _check_arguments(seed, episodes, noise_std, dropout, bag_episodes)
@@ -94,7 +97,10 @@ def evaluate(
     if any(a.kind != DWA_SPEC for a in agents):
         pin_eval_numerics(torch_threads)
     loaded = _load_worlds(split_worlds(worlds))
-    os.makedirs(out, exist_ok=True)
+    removed = prepare_out(out)
+    if removed and progress:
+        print("evaluate: replaced the earlier evaluation in %s (%d files removed)" % (out, len(removed)),
+              file=sys.stderr, flush=True)
 
     jobs = resolve_jobs(jobs)
     player = EpisodePlayer(agents, max_steps, loaded)

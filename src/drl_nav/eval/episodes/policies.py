@@ -14,6 +14,7 @@ import numpy as np
 
 from ...baselines.dwa import DWAConfig, DWAPolicy
 from ...checkpoint_paths import checkpoint_in, resolve_checkpoint, shipped_model_dir
+from ...config import ConfigError
 from ...env.config import EnvConfig
 from ..outputs.colours import FALLBACK_COLOURS, agent_colour
 
@@ -201,12 +202,28 @@ def _plain_named(policies: Sequence[Any]) -> Dict[str, int]:
     return plain
 
 
+def _refuse_repeats(models: Sequence[str], policies: Sequence[Any]) -> None:
+    """:class:`ConfigError` when two model arguments name one checkpoint (``td3`` and ``models/td3``) or both
+    are ``dwa``: the agent would be played twice and listed twice under two names."""
+    seen: List[tuple] = []
+    for model, policy in zip(models, policies):
+        source = getattr(policy, "source", "") or model
+        for earlier_model, earlier_source in seen:
+            same = source == earlier_source or (os.path.exists(source) and os.path.exists(earlier_source)
+                                                and os.path.samefile(source, earlier_source))
+            if same:
+                raise ConfigError("--model %s and --model %s are the same model%s; give it once"
+                                  % (earlier_model, model, "" if source == DWA_SPEC else " (%s)" % source))
+        seen.append((model, source))
+
+
 def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config: DWAConfig = None
                 ) -> List[EvaluatedAgent]:
     """Load every model (or 'dwa'). Of several models of one agent type, the shipped paper model (else the first)
     keeps the agent's name and the others get their folder's name appended (see :func:`model_suffixes`);
     every name differs from the others."""
     policies = [load_policy(model, env_config, dwa_config) for model in models]
+    _refuse_repeats(models, policies)
     plain = _plain_named(policies)
     agents: List[EvaluatedAgent] = []
     for index, (model, policy) in enumerate(zip(models, policies)):

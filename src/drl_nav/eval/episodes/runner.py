@@ -97,7 +97,7 @@ def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optio
     if bag_path is not None:
         from ..outputs.bags import EpisodeBagWriter  # rosbags is needed only when recording
 
-        bag = EpisodeBagWriter(bag_path)
+        bag = EpisodeBagWriter(bag_path, episode=spec.index)  # not the env's count, which depends on scheduling
         bag.start(env, obs, info)
     xs, ys, omegas = [info["pose"].x], [info["pose"].y], []
     movers = env.simulator.movers

@@ -3,14 +3,16 @@
 One bag per episode, readable by ROS's own ``rosbag`` API and ``rosbag play``: every connection
 carries the ROS1 message definition and md5sum (``drl_nav/NavState`` is registered from
 ``msg/NavState.msg``, ``tf2_msgs/TFMessage`` from its one-line definition; rosbags' noetic store
-lacks it).  Topics (names in :class:`BagConfig`), all stamped with the simulator's time:
+lacks it).  Topics (names in :class:`BagConfig`), all stamped with the simulator's time counted
+from the episode's reset, which is stamped one tick (as a fresh simulator's first reset), whatever
+the env played before, so that a bag does not depend on ``--jobs`` or on the other agents:
 
 * ``/map`` (nav_msgs/OccupancyGrid, the map with the episode's boxes) and ``/goal``
   (geometry_msgs/PoseStamped), once at the reset, latched;
 * ``/scan`` (sensor_msgs/LaserScan, frame ``laser``), ``/odom`` (nav_msgs/Odometry, odom ->
   base_link, measured twist), ``/tf`` (tf2_msgs/TFMessage: map -> odom (identity: the simulator's
   odometry is exact), odom -> base_link, base_link -> laser (identity)) and ``/r1/nav_state``
-  (drl_nav/NavState) after the reset and after every step;
+  (drl_nav/NavState, ``episode``: the XXX of ``episode_XXX.bag``) after the reset and after every step;
 * ``/r1/cmd_vel`` (geometry_msgs/Twist): each step's command (after clipping), stamped when it was given;
 * in a world with movers, ``/movers`` (visualization_msgs/MarkerArray, as the world node draws them)
   and ``/movers/ground_truth`` (drl_nav/MoverArray) after the reset and after every step.
@@ -20,6 +22,10 @@ renamed to ``episode_XXX.bag`` once its episode has ended and the file is closed
 episode cut short (Ctrl-C, an error) deletes its ``.active`` file.  So a file named ``episode_XXX.bag``
 always holds one whole episode.
 
+The definitions are rosbags' text of each type, without the comments of ROS's ``.msg`` files: the
+md5sums are ROS's, which is what ``rosbag play``, rviz and ``rostopic`` go by, but ``rosbag check``,
+which compares the text, lists every type as a migration from and to the same md5sum (and exits 0).
+
 ``rosbags`` needs Python >= 3.10; it is imported only when a bag is written or read.
 """
 from __future__ import annotations
@@ -28,7 +34,7 @@ import functools
 import math
 import os
 from dataclasses import dataclass
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -208,12 +214,14 @@ class _Messages:
         return t["drl_nav/msg/MoverArray"](header=self.header(seconds, self.config.map_frame), movers=movers)
 
     def nav_state(self, obs: np.ndarray, info: Dict[str, Any], reward: float, terminated: bool, truncated: bool,
-                  seconds: float) -> Any:
+                  seconds: float, episode: Optional[int] = None) -> Any:
+        """``episode``: the NavState's episode number (None: the env's count, ``info['episode']``)."""
         state = np.asarray(obs, dtype=np.float32)
         if state.shape != (24,):
             raise ValueError("drl_nav/NavState holds a float32[24] state, got shape %s" % (state.shape,))
+        number = info.get("episode", 0) if episode is None else episode
         return self.t[NAV_STATE_TYPE](
-            header=self.header(seconds, self.config.map_frame), episode=int(info.get("episode", 0)),
+            header=self.header(seconds, self.config.map_frame), episode=int(number),
             step=int(info["step"]), state=state, reward=float(reward), terminated=bool(terminated),
             truncated=bool(truncated), outcome=str(info.get("outcome", OUTCOME_RUNNING)),
             distance_to_goal=float(info["distance_to_goal"]))
@@ -227,10 +235,12 @@ class EpisodeBagWriter:
     at ``path`` (an earlier run's) is removed at the start.
     """
 
-    def __init__(self, path: str, config: BagConfig = None) -> None:
+    def __init__(self, path: str, config: BagConfig = None, episode: Optional[int] = None) -> None:
         from rosbags.rosbag1 import Writer
 
         self.path = path
+        self.episode = episode
+        """NavState's episode number (the episode's index in its plan); None: the env's own count."""
         self.active_path = path + ACTIVE_SUFFIX
         self.config = config or BagConfig()
         self.store = ros1_typestore()
@@ -246,6 +256,8 @@ class EpisodeBagWriter:
         self.writer.open()
         self._connections: Dict[str, Any] = {}
         self.counts: Dict[str, int] = {}
+        self._clock_offset = 0.0
+        """Simulator time (s) before this episode's reset tick, taken off every stamp."""
 
     def _write(self, topic: str, msgtype: str, message: Any, seconds: float, latching: bool = False) -> None:
         connection = self._connections.get(topic)
@@ -260,7 +272,11 @@ class EpisodeBagWriter:
     def start(self, env: Any, obs: np.ndarray, info: Dict[str, Any]) -> None:
         """The reset: map, goal, and the first scan, odometry, tf and nav state."""
         c, m = self.config, self.messages
-        now = env.simulator.time
+        # The env's clock runs on over every episode it has played (other agents', other chunks under --jobs):
+        # stamp from this reset on, as a fresh simulator's first reset (one tick), so a bag is the same however
+        # the episodes were scheduled, and the bags of one episode by two agents line up.
+        self._clock_offset = env.simulator.time - env.simulator.config.dt
+        now = self._episode_time(env.simulator.time)
         self._write(c.map_topic, "nav_msgs/msg/OccupancyGrid", m.occupancy(env.simulator.occupancy_with_boxes(), now),
                     now, latching=True)
         self._write(c.goal_topic, "geometry_msgs/msg/PoseStamped", m.goal(info["goal"], now), now, latching=True)
@@ -271,10 +287,14 @@ class EpisodeBagWriter:
         """One step: the command given at ``command_time`` (s), then what the robot saw after it."""
         command = info["velocity"]
         self._write(self.config.cmd_vel_topic, "geometry_msgs/msg/Twist", self.messages.twist(command.v, command.omega),
-                    command_time)
-        self._observation(env, obs, info, reward, terminated, truncated, env.simulator.time)
+                    self._episode_time(command_time))
+        self._observation(env, obs, info, reward, terminated, truncated, self._episode_time(env.simulator.time))
         if terminated or truncated:
             self.complete = True
+
+    def _episode_time(self, sim_time: float) -> float:
+        """The bag's stamp of simulator time ``sim_time``, s (see :meth:`start`)."""
+        return sim_time - self._clock_offset
 
     def _observation(self, env: Any, obs: np.ndarray, info: Dict[str, Any], reward: float, terminated: bool,
                      truncated: bool, now: float) -> None:
@@ -286,7 +306,8 @@ class EpisodeBagWriter:
         self._write(c.tf_topic, TF_MESSAGE_TYPE, m.tf(pose, now), now)
         self._write(c.scan_topic, "sensor_msgs/msg/LaserScan", m.scan(scan, now), now)
         self._write(c.odom_topic, "nav_msgs/msg/Odometry", m.odometry(pose, info["twist"], now), now)
-        self._write(c.nav_state_topic, NAV_STATE_TYPE, m.nav_state(obs, info, reward, terminated, truncated, now), now)
+        state = m.nav_state(obs, info, reward, terminated, truncated, now, self.episode)
+        self._write(c.nav_state_topic, NAV_STATE_TYPE, state, now)
         movers = env.simulator.mover_states()
         if movers:
             self._write(c.movers_topic, MARKER_ARRAY_TYPE, m.mover_markers(movers, now), now)

@@ -130,8 +130,12 @@ def format_main_table(metrics: Metrics, labels: Optional[Mapping[str, str]] = No
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    """A GitHub-flavoured Markdown table; a '|' in a cell (as in '|omega|') is escaped, else it would split the
+    cell and the header would no longer match the delimiter row (no table at all)."""
+    def cells(values: Sequence[str]) -> str:
+        return "| " + " | ".join(str(v).replace("|", "\\|") for v in values) + " |"
+
+    lines = [cells(header), "|" + "|".join("---" for _ in header) + "|"] + [cells(row) for row in rows]
     return "\n".join(lines)
 
 

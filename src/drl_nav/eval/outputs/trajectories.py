@@ -35,6 +35,12 @@ LEGEND_WIDTH_PX = 340
 LEGEND_ROW_PX = 24
 MAP_SIDE_PX = 640
 """Longer side of the map, px."""
+TICK_STEPS_M = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0)
+"""Spacings of the labelled axis ticks, m: the first at least :data:`MIN_TICK_GAP_PX` apart is used."""
+MIN_TICK_GAP_PX = 56
+"""Least distance between two labelled ticks, px (room for a label such as '-15')."""
+MIN_GRID_GAP_PX = 8
+"""Least distance between two lines of the 1 m grid, px; on a larger map the grid follows the ticks."""
 MOVER_TRACK_OPACITY = 0.35
 """Opacity of the movers' tracks over the map (the robot's paths are drawn opaque on top)."""
 _FONT = cv2.FONT_HERSHEY_SIMPLEX
@@ -89,12 +95,12 @@ class MapFigure:
         blocked = rasterise_boxes(static, grid.resolution, (grid.origin[0], grid.origin[1]), record.boxes)
         region = self.image[self.top: self.top + self.map_h, self.left: self.left + self.map_w]
         region[:] = render.FREE_COLOUR
-        for k in range(int(math.floor(self.width_m)) + 1):
-            x = grid.origin[0] + k
-            self.line((x, grid.origin[1]), (x, grid.origin[1] + self.height_m), render.GRID_COLOUR, 1)
-        for k in range(int(math.floor(self.height_m)) + 1):
-            y = grid.origin[1] + k
-            self.line((grid.origin[0], y), (grid.origin[0] + self.width_m, y), render.GRID_COLOUR, 1)
+        x0, y0 = grid.origin[0], grid.origin[1]
+        spacing = 1.0 if self.scale >= MIN_GRID_GAP_PX else tick_step(self.scale)
+        for x in round_values(x0, x0 + self.width_m, spacing):
+            self.line((x, y0), (x, y0 + self.height_m), render.GRID_COLOUR, 1)
+        for y in round_values(y0, y0 + self.height_m, spacing):
+            self.line((x0, y), (x0 + self.width_m, y), render.GRID_COLOUR, 1)
         masks = ((grid.values == UNKNOWN, render.UNKNOWN_COLOUR),
                  (static & (grid.values != UNKNOWN), render.WALL_COLOUR),
                  (blocked & ~static, render.BOX_COLOUR))
@@ -110,19 +116,19 @@ class MapFigure:
             self.legend.append(("random box", "fill", render.BOX_COLOUR))
 
     def _draw_axes(self) -> None:
-        step = 1.0 if max(self.width_m, self.height_m) <= 10.0 else 2.0
+        step = tick_step(self.scale)
         origin = self.grid.origin
         bottom = self.top + self.map_h
-        for k in range(int(math.floor(self.width_m / step)) + 1):
-            col = int(round(self.px(origin[0] + k * step, origin[1])[0]))
+        for x in round_values(origin[0], origin[0] + self.width_m, step):
+            col = int(round(self.px(x, origin[1])[0]))
             cv2.line(self.image, (col, bottom), (col, bottom + 5), render.TEXT_COLOUR, 1)
-            text = "%g" % (origin[0] + k * step)
+            text = "%g" % x
             (tw, _), _ = cv2.getTextSize(text, _FONT, 0.45, 1)
             cv2.putText(self.image, text, (col - tw // 2, bottom + 20), _FONT, 0.45, render.TEXT_COLOUR, 1, cv2.LINE_AA)
-        for k in range(int(math.floor(self.height_m / step)) + 1):
-            row = int(round(self.px(origin[0], origin[1] + k * step)[1]))
+        for y in round_values(origin[1], origin[1] + self.height_m, step):
+            row = int(round(self.px(origin[0], y)[1]))
             cv2.line(self.image, (self.left - 6, row), (self.left - 1, row), render.TEXT_COLOUR, 1)
-            text = "%g" % (origin[1] + k * step)
+            text = "%g" % y
             (tw, th), _ = cv2.getTextSize(text, _FONT, 0.45, 1)
             cv2.putText(self.image, text, (self.left - 10 - tw, row + th // 2), _FONT, 0.45, render.TEXT_COLOUR, 1,
                         cv2.LINE_AA)
@@ -221,7 +227,13 @@ class MapFigure:
             self.legend.append(("timeout (end)", "square", render.TEXT_COLOUR))
 
     def draw_legend(self) -> None:
+        """The legend right of the map; the canvas grows downwards where a flat map leaves it too little room."""
         left = self.left + self.map_w + RIGHT_PX
+        needed = self.top + 24 + len(self.legend) * LEGEND_ROW_PX + RIGHT_PX
+        if needed > self.image.shape[0]:
+            extra = np.full((needed - self.image.shape[0],) + self.image.shape[1:], render.BACKGROUND_COLOUR,
+                            dtype=np.uint8)
+            self.image = np.vstack([self.image, extra])
         cv2.putText(self.image, "legend", (left + 2, self.top + 14), _FONT, 0.5, render.TEXT_COLOUR, 1, cv2.LINE_AA)
         for k, (label, kind, colour) in enumerate(self.legend):
             cy = self.top + 24 + k * LEGEND_ROW_PX + LEGEND_ROW_PX // 2
@@ -241,6 +253,17 @@ class MapFigure:
             else:
                 cv2.line(self.image, (cx - 10, cy), (cx + 10, cy), colour, 3, cv2.LINE_AA)
             cv2.putText(self.image, label, (cx + 18, cy + 5), _FONT, 0.45, render.TEXT_COLOUR, 1, cv2.LINE_AA)
+
+
+def tick_step(scale: float) -> float:
+    """Spacing of the labelled ticks, m, on a map drawn at ``scale`` px/m (see :data:`TICK_STEPS_M`)."""
+    return next((step for step in TICK_STEPS_M if step * scale >= MIN_TICK_GAP_PX), TICK_STEPS_M[-1])
+
+
+def round_values(low: float, high: float, step: float) -> List[float]:
+    """The multiples of ``step`` in [low, high] (m): ticks and grid lines at round metres, whatever the origin."""
+    first, last = int(math.ceil(low / step - 1e-9)), int(math.floor(high / step + 1e-9))
+    return [round(k * step, 9) + 0.0 for k in range(first, last + 1)]
 
 
 def _rgba_to_bgr(rgba) -> Tuple[int, int, int]:
@@ -271,13 +294,15 @@ def draw_episode_figure(world: World, styles: Sequence[PathStyle], title: str, g
 
 
 def tile_images(images: Sequence[np.ndarray], columns: int = 2) -> np.ndarray:
-    """Images of one size in a grid, row by row; empty cells are background."""
-    height, width = images[0].shape[:2]
+    """Images in a grid, row by row, each in a cell of the largest one's size (top left); the rest is
+    background (panels differ in height where one legend has more rows)."""
+    height = max(image.shape[0] for image in images)
+    width = max(image.shape[1] for image in images)
     rows = int(math.ceil(len(images) / float(columns)))
     canvas = np.full((rows * height, columns * width, 3), render.BACKGROUND_COLOUR, dtype=np.uint8)
     for k, image in enumerate(images):
         r, c = divmod(k, columns)
-        canvas[r * height: (r + 1) * height, c * width: (c + 1) * width] = image
+        canvas[r * height: r * height + image.shape[0], c * width: c * width + image.shape[1]] = image
     return canvas
 
 
