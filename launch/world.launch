@@ -5,7 +5,7 @@
   <arg name="robot" default="r1" doc="Namespace of the robot's topics (cmd_vel, nav_state, episode_result...): r1 gives /r1/cmd_vel."/>
   <arg name="mode" default="realtime" doc="realtime: tick on a timer; lockstep: each command (robot/cmd_vel) advances one control period."/>
   <arg name="real_time_factor" default="1.0" doc="Sim seconds per wall second in realtime mode; 0 = as fast as the agent answers (lockstep)."/>
-  <arg name="paused" default="false" doc="Realtime mode: start with the clock stopped until unpause_physics is called (as a paused Gazebo)."/>
+  <arg name="paused" default="false" doc="Start with the clock stopped until unpause_physics is called (as a paused Gazebo); lockstep: a command waits for it."/>
   <arg name="seed" default="0" doc="Seed of the first episode."/>
   <arg name="noise_std" default="0.0" doc="Laser range noise standard deviation, m."/>
   <arg name="dropout" default="0.0" doc="Probability that a laser beam is dropped (NaN)."/>

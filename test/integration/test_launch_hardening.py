@@ -195,14 +195,24 @@ def is_alive(pid):
         return False
 
 
-def test_the_nodes_shut_down_when_their_roslaunch_is_killed(roscore, gru_att_model):
-    """roslaunch killed (SIGKILL: it cannot stop its nodes) must not leave them waiting on a dead launch."""
+def parent_pid(pid):
+    with open("/proc/%d/stat" % pid) as stat:
+        return int(stat.read().rsplit(")", 1)[1].split()[1])
+
+
+def test_the_nodes_shut_down_when_their_roslaunch_is_killed(roscore, tmp_path, gru_att_model):
+    """roslaunch killed (SIGKILL: it cannot stop its nodes) must not leave them waiting on a dead launch, nor
+    the recorder recording into a ``.bag.active`` for ever: it closes the bag."""
     import os
     import signal
 
-    launch = roscore.launch("test.launch", dict(world="test2", model=gru_att_model, mode="lockstep", episodes=0))
-    pids = {node: node_pid(roscore, node) for node in ("/world_node", "/gazebo_env", "/agent_node")}
+    bag_dir = tmp_path / "bags"
+    launch = roscore.launch("test.launch", dict(world="test2", model=gru_att_model, mode="lockstep", episodes=0,
+                                                record=True, bag_dir=bag_dir))
+    pids = {node: node_pid(roscore, node) for node in ("/world_node", "/gazebo_env", "/agent_node", "/recorder")}
+    pids["rosbag"] = parent_pid(pids["/recorder"])  # the node is rosbag's C++ recorder, started by rosbag record
     assert all(is_alive(pid) for pid in pids.values()), pids
+    poll(lambda: list(bag_dir.glob("*.bag.active")), 30, "the recording to start")
     os.kill(launch.pid, signal.SIGKILL)  # roslaunch alone: each node runs in a process group of its own
     try:
         poll(lambda: not any(is_alive(pid) for pid in pids.values()), 20, "the nodes to exit: %s" % pids)
@@ -210,3 +220,5 @@ def test_the_nodes_shut_down_when_their_roslaunch_is_killed(roscore, gru_att_mod
         for pid in filter(is_alive, pids.values()):
             os.kill(pid, signal.SIGKILL)
     assert "roslaunch (pid %d) has exited; shutting down" % launch.pid in launch.output(), launch.output()[-3000:]
+    bags = sorted(p.name for p in bag_dir.iterdir())
+    assert len(bags) == 1 and bags[0].endswith(".bag"), bags  # closed and indexed, as after Ctrl-C

@@ -91,6 +91,18 @@ def test_a_paused_world_keeps_its_clock_until_unpaused(roscore):
     assert len({s[0] for s in again["scan"]}) <= 1, again["scan"]
 
 
+def test_a_paused_lockstep_world_steps_a_command_only_once_unpaused(roscore):
+    """pause_physics stops a lockstep world too: the command waits, and unpause_physics steps it once."""
+    launch = roscore.launch("world.launch", {"world": "train", "mode": "lockstep", "paused": True})
+    roscore.wait_for_service("/unpause_physics")
+    seen = probe(roscore, "held", 1.0)
+    assert seen["while_paused"] == [], seen["while_paused"]
+    stamps = sorted({s[0] for s in seen["scan"]})
+    assert len(stamps) == 1, stamps  # the held command's one control period, no more
+    assert [o[5] for o in seen["odom"]] == [pytest.approx(0.5)]
+    assert "unpaused at" in launch.output()
+
+
 def test_reset_service_draws_the_seeded_episode(roscore):
     roscore.launch("world.launch", {"world": "train", "mode": "lockstep"})
     roscore.wait_for_service("/reset_world")
@@ -110,6 +122,7 @@ def test_reset_service_draws_the_seeded_episode(roscore):
     ({"world": "no_such_world"}, "unknown world 'no_such_world'"),
     ({"world": "train", "mode": "lockstepp"}, "mode must be one of"),
     ({"world": "train", "seed": -5}, "seed must be an integer >= 0, got -5"),
+    ({"world": "train", "watchdog_timeout": -0.5}, "watchdog_timeout must be > 0 s, got -0.5"),
 ])
 def test_bad_world_or_param_ends_the_node_with_a_clear_message(roscore, args, message):
     node = roscore.launch("world_node", args)

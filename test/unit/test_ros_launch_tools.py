@@ -3,15 +3,18 @@ and bag_recorder's name resolution and rosbag command (no shell, resolved names)
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import pytest
 
 pytest.importorskip("rosgraph")
 
+from drl_nav.ros import run_launch  # noqa: E402
 from drl_nav.ros.bag_recorder import resolve_topics, rosbag_command  # noqa: E402
 from drl_nav.ros.ros_eval import launch_errors  # noqa: E402
 from drl_nav.ros.run_launch import LaunchWatch, absolute_path_args, roslaunch_command  # noqa: E402
 
+LAUNCH_DIR = Path(__file__).resolve().parents[2] / "launch"
 FATAL = ("[FATAL] [1797443938.011018, 0.000000]: agent_node: ~model missing.pt: no such checkpoint or model "
          "directory (relative to this node's working directory /home/me/.ros)")
 # What roslaunch printed when test.launch's agent_node failed (colour codes included).
@@ -115,3 +118,25 @@ def test_run_launch_leaves_a_shipped_models_name_alone_unless_such_a_path_exists
     assert absolute_path_args(["model:=generalist/td3"], str(tmp_path)) == ["model:=generalist/td3"]
     (tmp_path / "generalist" / "td3").mkdir(parents=True)
     assert absolute_path_args(["model:=generalist/td3"], str(tmp_path)) == ["model:=%s/generalist/td3" % tmp_path]
+
+
+def test_run_launch_refuses_an_argument_the_launch_file_does_not_take_before_starting_anything(tmp_path, monkeypatch,
+                                                                                              capsys):
+    """roslaunch drops ``wrold:=test2`` silently and runs the default world; run_launch names the typo."""
+    pytest.importorskip("roslaunch")
+
+    def no_roslaunch(*args, **kwargs):
+        raise AssertionError("roslaunch started")
+
+    monkeypatch.setattr(run_launch.subprocess, "Popen", no_roslaunch)
+    test_launch = str(LAUNCH_DIR / "test.launch")
+    assert run_launch.run(test_launch, ["wrold:=test2", "episodes:=1"]) == run_launch.EXIT_USAGE
+    error = capsys.readouterr().err
+    assert "test.launch has no argument 'wrold' (did you mean 'world'?)" in error, error
+    mine = tmp_path / "mine.launch"
+    mine.write_text('<launch><arg name="a" default="1"/><group ns="g"><arg name="b" default="2"/></group>'
+                    '<include file="other.launch"><arg name="c" value="3"/></include></launch>')
+    assert run_launch.launch_arg_names(str(mine)) == ["a", "b"]
+    assert run_launch.unknown_arg_error(str(mine), ["a:=1", "b:=2", "__ns:=x"]) is None
+    assert "has no argument 'c'" in run_launch.unknown_arg_error(str(mine), ["c:=3"])
+    assert run_launch.unknown_arg_error(test_launch, ["world:=test2", "robot:=r2", "record:=true"]) is None

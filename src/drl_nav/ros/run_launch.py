@@ -6,7 +6,9 @@ watches it for the lines roslaunch prints when a node dies ("process has died [p
 ...]") and the nodes' ``[FATAL]`` lines.  It exits 0 only when roslaunch ended with no node failing,
 and otherwise 1, with one last line on stderr naming the node, its exit status and its FATAL message;
 130 after Ctrl-C, to this command or to roslaunch alone (a node then logs ``NODE: interrupted: ...``, see
-:mod:`drl_nav.ros.launch_end`), and 124 after ``--timeout``.
+:mod:`drl_nav.ros.launch_end`), and 124 after ``--timeout``.  An argument the launch file does not take
+(``wrold:=test2``: roslaunch ignores it, and the run goes on with the default world) is refused before
+anything starts, naming the nearest one, with status 2.
 Relative paths in ``model``, ``out``, ``bag_dir`` and ``world`` are taken from the current directory
 (roslaunch alone takes them from ROS_HOME, its nodes' working directory); a shipped model's name
 (``model:=generalist/td3``) stays a name where no such path exists here.
@@ -20,10 +22,12 @@ import signal
 import subprocess
 import sys
 import threading
+import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 from ..checkpoint_paths import shipped_model_dir
+from ..config import suggest_key
 
 PACKAGE = "drl_nav"
 DIED = re.compile(r"process has died \[pid \d+, exit code (-?\d+)")
@@ -34,6 +38,7 @@ INTERRUPTED = re.compile(r"\]: ([^\s:]+): interrupted: ")
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]|\x1b\][^\x07]*\x07")
 EXIT_INTERRUPTED = 130
 EXIT_TIMEOUT = 124
+EXIT_USAGE = 2
 
 
 def node_of(process_name: str) -> str:
@@ -120,6 +125,44 @@ def _is_local_path(name: str, path: str, value: str) -> bool:
     return True
 
 
+def launch_arg_names(path: str) -> List[str]:
+    """The arguments a launch file takes: its ``<arg>`` tags outside ``<include>`` (a group shares the file's)."""
+    names: List[str] = []
+
+    def collect(element) -> None:
+        for child in element:
+            if child.tag == "arg" and "name" in child.attrib:
+                names.append(child.attrib["name"])
+            elif child.tag != "include":
+                collect(child)
+
+    collect(ElementTree.parse(path).getroot())
+    return names
+
+
+def unknown_arg_error(target: str, launch_args: List[str]) -> Optional[str]:
+    """The line refusing the first ``name:=value`` that ``target`` takes no argument ``name`` for; else None.
+
+    roslaunch itself drops such an argument without a word, so a typo runs the launch file's default. A
+    launch file that cannot be found or read is left to roslaunch to report.
+    """
+    import roslaunch.core
+    import roslaunch.rlutil
+
+    try:
+        path = target if os.sep in target or os.path.isfile(target) else \
+            roslaunch.rlutil.resolve_launch_arguments([PACKAGE, target])[0]
+        known = launch_arg_names(path)
+    except (OSError, ElementTree.ParseError, roslaunch.core.RLException, IndexError):
+        return None
+    for arg in launch_args:
+        name, sep, _ = arg.partition(":=")
+        if sep and not name.startswith("_") and name not in known:
+            return "%s has no argument '%s'%s; its arguments: %s" % (
+                os.path.basename(target), name, suggest_key(name, known), ", ".join(sorted(known)))
+    return None
+
+
 def roslaunch_command(target: str, launch_args: List[str]) -> List[str]:
     """``roslaunch --screen drl_nav FILE args`` for a file of this package, ``roslaunch --screen PATH args``."""
     if os.sep in target or os.path.isfile(target):
@@ -128,7 +171,12 @@ def roslaunch_command(target: str, launch_args: List[str]) -> List[str]:
 
 
 def run(target: str, launch_args: List[str], timeout: Optional[float] = None) -> int:
-    """Run the launch to its end; return 0, 1 (a node failed), 124 (timeout) or 130 (interrupted)."""
+    """Run the launch to its end; return 0, 1 (a node failed), 2 (an unknown argument), 124 (timeout) or 130
+    (interrupted)."""
+    unknown = unknown_arg_error(target, launch_args)
+    if unknown is not None:
+        print("run_launch: %s" % unknown, file=sys.stderr)
+        return EXIT_USAGE
     launch_args = absolute_path_args(launch_args, os.getcwd())
     process = subprocess.Popen(roslaunch_command(target, launch_args), stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)

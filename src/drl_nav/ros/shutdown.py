@@ -11,7 +11,7 @@ from typing import Iterator, List, Optional
 import rospy
 from rospy.core import is_shutdown_requested
 
-from . import STARTED_BY
+from . import launcher_pid
 
 #: Seconds between two looks at the node's parent process.
 LAUNCHER_POLL_S = 0.5
@@ -33,18 +33,16 @@ def shutdown_when_launcher_exits(argv: Optional[List[str]] = None) -> Optional[t
 
     roslaunch stops its nodes when it ends, but not one it was still starting when Ctrl-C came, nor any when it is
     killed; such a node would wait forever for topics and a master that are gone. Only a node started by roslaunch
-    is watched (roslaunch passes it ``__log:=``): one started by ``rosrun`` may be detached on purpose, and one
-    whose parent is PID 1 (a container's launcher, or already orphaned) has nothing to watch. Returns the watching
-    thread, or None.
+    is watched (see :func:`drl_nav.ros.launcher_pid`). Returns the watching thread, or None.
     """
-    argv = sys.argv if argv is None else argv
-    if STARTED_BY <= 1 or not any(arg.startswith("__log:=") for arg in argv):
+    launcher = launcher_pid(sys.argv if argv is None else argv)
+    if launcher is None:
         return None
 
     def watch() -> None:
         while not is_shutdown_requested():
-            if os.getppid() != STARTED_BY:
-                rospy.logwarn("%s: its roslaunch (pid %d) has exited; shutting down" % (rospy.get_name(), STARTED_BY))
+            if os.getppid() != launcher:
+                rospy.logwarn("%s: its roslaunch (pid %d) has exited; shutting down" % (rospy.get_name(), launcher))
                 rospy.signal_shutdown("roslaunch exited")
                 return
             time.sleep(LAUNCHER_POLL_S)

@@ -43,8 +43,9 @@ class WorldNodeConfig:
     seed: int = 0
     """Seed of the first episode; later resets continue the stream unless given a seed."""
     paused: bool = False
-    """Realtime mode: start with the clock stopped until ``unpause_physics`` is called (as a paused
-    Gazebo); gazebo_env calls it once its agent is ready. Lockstep moves only on commands anyway."""
+    """Start with the clock stopped until ``unpause_physics`` is called (as a paused Gazebo); gazebo_env
+    calls it once its agent is ready. Lockstep: a command that comes while paused waits (the latest one)
+    and is stepped at ``unpause_physics``."""
     watchdog_timeout: float = 0.5
     """Realtime mode: stop the robot when no command came for this long, s of sim time."""
     publish_clock: bool = True
@@ -65,6 +66,8 @@ class WorldNodeConfig:
             raise ValueError("mode must be one of %s, got '%s'" % (", ".join(MODES), self.mode))
         if not self.real_time_factor >= 0:  # also refuses NaN
             raise ValueError("real_time_factor must be >= 0, got %r" % self.real_time_factor)
+        if not self.watchdog_timeout > 0:  # 0 or less would stop the robot one tick after each command
+            raise ValueError("watchdog_timeout must be > 0 s, got %r" % self.watchdog_timeout)
         require_ints(self, (("seed", 0),))
 
     @property
@@ -86,6 +89,8 @@ class WorldNode:
         self.sim = Simulator(world, sim_config)
         self._lock = threading.Lock()
         self._last_command_time = 0.0
+        self._held_command = None
+        """Lockstep: the latest (v, omega) that came while paused, stepped at unpause_physics."""
         self._running = threading.Event()
         if not config.paused:
             self._running.set()
@@ -127,18 +132,25 @@ class WorldNode:
             v, omega = 0.0, 0.0
         with self._lock:
             self._last_command_time = self.sim.time
-            if self.config.lockstep:
-                touched = self.sim.step_control(v, omega)
-                with quiet_at_shutdown():
-                    self._publish_state(touched)
-            else:
+            if not self.config.lockstep:
                 self.sim.set_command(v, omega)
+            elif not self._running.is_set():
+                self._held_command = (v, omega)  # paused: no step until unpause_physics, as in a paused Gazebo
+            else:
+                self._step_lockstep(v, omega)
+
+    def _step_lockstep(self, v: float, omega: float) -> None:
+        """One control period of (v, omega), then its observation (under the lock)."""
+        touched = self.sim.step_control(v, omega)
+        with quiet_at_shutdown():
+            self._publish_state(touched)
 
     def _on_reset(self, req):
         from drl_nav.srv import ResetWorldResponse
 
         try:
             with self._lock:
+                self._held_command = None  # a command of the last episode's robot
                 episode = self._reset(req.seed if req.seed >= 0 else None)
                 stamp = rospy.Time.from_sec(self.sim.time)
         except ResetError as exc:
@@ -151,17 +163,22 @@ class WorldNode:
     def _on_pause(self, req):
         from std_srvs.srv import EmptyResponse
 
-        if self._running.is_set():
-            self._running.clear()
-            rospy.loginfo("world_node: paused at %.3f s" % self.sim.time)
+        with self._lock:
+            if self._running.is_set():
+                self._running.clear()
+                rospy.loginfo("world_node: paused at %.3f s" % self.sim.time)
         return EmptyResponse()
 
     def _on_unpause(self, req):
         from std_srvs.srv import EmptyResponse
 
-        if not self._running.is_set():
-            rospy.loginfo("world_node: unpaused at %.3f s" % self.sim.time)
-            self._running.set()
+        with self._lock:
+            if not self._running.is_set():
+                rospy.loginfo("world_node: unpaused at %.3f s" % self.sim.time)
+                self._running.set()
+            held, self._held_command = self._held_command, None
+            if held is not None:
+                self._step_lockstep(*held)
         return EmptyResponse()
 
     # ----------------------------------------------------------------- publishing
@@ -263,10 +280,11 @@ def main() -> None:
         m/s clipped to [0, v_max], angular.z rad/s clipped to [-omega_max, omega_max] (robot_limits).
     Services:
       reset_world (drl_nav/ResetWorld): new episode, optional seed; returns start, goal, episode, stamp.
-      pause_physics, unpause_physics (std_srvs/Empty): stop and restart the realtime clock, as Gazebo's.
+      pause_physics, unpause_physics (std_srvs/Empty): stop and restart the clock, as Gazebo's (lockstep:
+        a command that comes while paused is stepped at unpause_physics).
     Params (see WorldNodeConfig): ~world (str, "train"), ~mode (realtime|lockstep, "realtime"),
       ~real_time_factor (float, 1.0; 0 = lockstep: as fast as the agent answers), ~seed (int, 0),
-      ~paused (bool, false; realtime: start paused until unpause_physics), ~watchdog_timeout (s, 0.5),
+      ~paused (bool, false; start paused until unpause_physics), ~watchdog_timeout (s, 0.5),
       ~publish_clock (bool, true), ~publish_tf (bool, true), ~map_frame/~odom_frame/~base_frame/~laser_frame,
       ~log_episodes (bool, true: each reset at INFO; false: at DEBUG),
       ~sim (dict of SimConfig overrides, e.g. {laser: {noise_std: 0.05, beams: 360}}).

@@ -3,6 +3,8 @@
 
     world_probe.py lockstep N      send N commands, one at a time, and record each reply
     world_probe.py realtime SECS   listen for SECS wall seconds
+    world_probe.py held SECS       (a paused lockstep world) send one command, listen for SECS wall seconds,
+                                   then call unpause_physics and wait for the command's reply
 """
 import json
 import sys
@@ -68,6 +70,20 @@ def main():
                     raise SystemExit("no reply to command %d" % i)
             replies.append(seen["scan"][-1][0])
         seen["replies"] = replies
+        time.sleep(0.3)
+    elif mode == "held":
+        from std_srvs.srv import Empty
+
+        before = len(seen["scan"])
+        twist = Twist()
+        twist.linear.x = 0.5
+        cmd.publish(twist)
+        time.sleep(amount)
+        seen["while_paused"] = seen["scan"][before:]
+        rospy.ServiceProxy("/unpause_physics", Empty)()
+        with cond:
+            if not cond.wait_for(lambda: len(seen["scan"]) > before, timeout=5):
+                raise SystemExit("no reply to the held command after unpause_physics")
         time.sleep(0.3)
     else:
         start = time.time()
