@@ -297,8 +297,9 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--agent", required=True, choices=("td3", "gru_td3", "gru_attention_td3"))
     train.add_argument("--world", default=None,
                        help="training world, or mix (default: train, or the recipe's worlds: mix)")
-    train.add_argument("--seed", type=non_negative_int, default=0,
-                       help="run seed (networks, exploration, replay, episodes)")
+    train.add_argument("--seed", type=non_negative_int, default=None,
+                       help="run seed (networks, exploration, replay, episodes; default: the recipe's trainer.seed, "
+                            "else 0)")
     train.add_argument("--epochs", type=int, default=None, help="epochs (default: the recipe's)")
     train.add_argument("--epoch-steps", type=int, default=None, help="env steps per epoch (default: the recipe's)")
     train.add_argument("--out", required=True, help="run directory: log.csv, config.yaml, checkpoints/")

@@ -57,6 +57,17 @@ def test_a_resume_hides_the_epochs_past_the_checkpoint(tmp_path):
     assert read_scalars(tmp_path)["eval/R_epoch"] == [(1000, -50.0), (2000, 10.0), (3000, 20.0)]
 
 
+def test_a_run_written_over_hides_all_of_the_old_runs_events(tmp_path):
+    """--overwrite with another steps_per_epoch: the old run's epochs fall before the new run's first."""
+    old = TensorBoardLog(str(tmp_path))
+    old.write([{"epoch": 1, "env_steps": 100, "R_epoch": -1.0}, {"epoch": 2, "env_steps": 200, "R_epoch": -2.0}])
+    old.close()
+    new = TensorBoardLog(str(tmp_path))
+    new.write([{"epoch": 1, "env_steps": 300, "R_epoch": 5.0}])
+    new.close()
+    assert read_scalars(tmp_path)["eval/R_epoch"] == [(300, 5.0)]
+
+
 def test_write_log_csv_writes_the_events_beside_it(tmp_path, monkeypatch):
     monkeypatch.delenv("DRL_NAV_TENSORBOARD", raising=False)
     rows = [make_row(1, 5.0), make_row(2, 6.0)]

@@ -4,6 +4,7 @@ from __future__ import annotations
 import io
 import math
 import os
+import re
 
 import numpy as np
 import pytest
@@ -78,6 +79,39 @@ def test_resume_refuses_changed_hyperparameters(tmp_path):
     agent_config, trainer_config = configs("td3", epochs=2, steps=300)
     with pytest.raises(CheckpointError, match="trainer.steps_per_epoch expected 300 found 250"):
         train(agent_config, trainer_config, make_env, run_dir, resume=True)
+
+
+def test_resume_refuses_another_env_or_world_and_keeps_the_rest_of_the_config(tmp_path):
+    """The env and the world are the run's too: a resume on others would mix two trainings under one config."""
+    run_dir = str(tmp_path / "run")
+    extra = {"world": "train", "env": {"max_steps": None, "v_max": 1.0}, "sim": {"robot": {"radius": 0.2}},
+             "env_overrides": {}, "commit": "aaa"}
+    train(*configs("td3", epochs=1, steps=250), make_env, run_dir, extra_config=extra)
+    changed = [(dict(extra, env={"max_steps": 50, "v_max": 1.0}), "env.max_steps expected 50 found None"),
+               (dict(extra, world="test1"), "world expected 'test1' found 'train'"),
+               (dict(extra, worlds={"families": {}}), "worlds expected {...} found (absent)")]
+    for other, named in changed:
+        with pytest.raises(CheckpointError, match=re.escape(named)):
+            train(*configs("td3", epochs=2, steps=250), make_env, run_dir, resume=True, extra_config=other)
+    # Another commit, or the same env written as overrides, is the same run.
+    train(*configs("td3", epochs=2, steps=250), make_env, run_dir, resume=True,
+          extra_config=dict(extra, commit="bbb", env_overrides={"max_steps": None}))
+    with open(os.path.join(run_dir, "config.yaml")) as stream:
+        assert yaml.safe_load(stream)["commit"] == "bbb"
+
+
+def test_threads_beyond_the_cores_or_another_thread_count_on_resume_warn(tmp_path, monkeypatch):
+    """64 threads on 2 cores trained 7 times slower; another count changes the sums' last bits, so a resume with it
+    is no longer the uninterrupted run."""
+    import drl_nav.agents.learning_core as learning_core
+
+    monkeypatch.setattr(learning_core, "available_cores", lambda: 1, raising=False)
+    run_dir = str(tmp_path / "run")
+    with pytest.warns(TrainingWarning, match="torch_threads = 2 is more than the 1 CPU cores"):
+        train(*configs("td3", epochs=1, steps=250, torch_threads=2), make_env, run_dir)
+    monkeypatch.setattr(learning_core, "available_cores", lambda: 2, raising=False)
+    with pytest.warns(TrainingWarning, match="torch_threads = 1 where it trained with 2.*no longer bit for bit"):
+        train(*configs("td3", epochs=2, steps=250, torch_threads=1), make_env, run_dir, resume=True)
 
 
 def test_run_directory_holds_config_log_and_checkpoints(tmp_path):

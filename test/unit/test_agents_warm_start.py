@@ -71,6 +71,8 @@ def test_a_run_with_init_from_starts_there_records_it_and_resumes_without_it(tmp
         train(agent, trainer(2), lambda: PointGoalEnv(max_steps=20), str(run), resume=True)
     assert load_checkpoint(str(run / "checkpoints" / "last.pt"))["extra"]["trainer"]["epoch"] == 2
     assert_same_networks(source, TD3.from_checkpoint(str(run / "checkpoints" / "last.pt")))
+    # config.yaml still says what the run started from (the resume took it from last.pt)
+    assert yaml.safe_load((run / "config.yaml").read_text())["init_checkpoint"] == recorded
 
 
 def test_a_missing_init_checkpoint_is_a_clear_error(tmp_path):

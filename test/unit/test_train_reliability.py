@@ -16,9 +16,10 @@ import torch
 from drl_nav.agents import AgentConfig, TrainerConfig, train
 from drl_nav.agents.checkpoint import load_checkpoint
 from drl_nav.agents.runlog import WALL_TIME_COLUMNS, read_log_csv
+from drl_nav.agents.td3 import TD3
 from drl_nav.agents.trainer import TrainingWarning
 from drl_nav.config import ConfigError
-from drl_nav.training import RunExistsError, git_commit, prepare_run_dir, train_from_cli
+from drl_nav.training import RunExistsError, git_commit, load_recipe, prepare_run_dir, run_configs, train_from_cli
 from ros_fixtures import REPO_ROOT
 from toy_env import PointGoalEnv
 
@@ -46,6 +47,88 @@ def test_a_directory_holding_a_run_is_refused_unless_resumed_or_overwritten(tmp_
     assert (run / "checkpoints" / "best.pt").is_file()
     prepare_run_dir(str(run), resume=False, overwrite=True)  # the old run's files go, nothing stale survives
     assert not (run / "log.csv").exists() and not (run / "checkpoints" / "best.pt").exists()
+
+
+def test_resume_without_last_pt_refuses_a_trained_folder_but_not_a_first_epoch_kill(tmp_path):
+    """A model folder (shipped, copied, or a run whose last.pt was deleted) is not trained afresh over; a kill in
+    the first epoch, between best.pt and last.pt, still resumes (it starts again)."""
+    run = tmp_path / "run"
+    train(*toy_configs(epochs=2), make_env, str(run))
+    (run / "checkpoints" / "last.pt").unlink()
+    with pytest.raises(RunExistsError, match="2 trained epochs .*no checkpoints/last.pt.*--overwrite"):
+        prepare_run_dir(str(run), resume=True, overwrite=False)
+    models = tmp_path / "models"  # best.pt alone says how far its run got; one not ours is a model too
+    TD3(AgentConfig(agent="td3", **SMALL)).save(str(models / "checkpoints" / "best.pt"), {"epoch": 7})
+    with pytest.raises(RunExistsError, match="7 trained epochs"):
+        prepare_run_dir(str(models), resume=True, overwrite=False)
+    (models / "checkpoints" / "best.pt").write_bytes(b"someone else's model")
+    with pytest.raises(RunExistsError):
+        prepare_run_dir(str(models), resume=True, overwrite=False)
+    first = tmp_path / "first"
+    train(*toy_configs(epochs=1), make_env, str(first))
+    (first / "checkpoints" / "last.pt").unlink()
+    prepare_run_dir(str(first), resume=True, overwrite=False)
+    prepare_run_dir(str(tmp_path / "new"), resume=True, overwrite=False)  # nothing there yet: a fresh start
+
+
+@pytest.mark.parametrize("section,field,value", [
+    ("agent", "buffer_size", 0), ("agent", "batch_size", 0), ("agent", "start_steps", -1),
+    ("agent", "actor_lr", -1e-3), ("agent", "gamma", 1.5), ("agent", "tau", 0.0), ("agent", "expl_noise_start", -0.1),
+    ("agent", "noise_clip", -0.5), ("trainer", "stall_steps", -1), ("trainer", "proximity_range", 0.0)])
+def test_a_value_out_of_range_is_refused_before_training(section, field, value):
+    """Each of these failed only deep in the run (a negative noise std after start_steps, a division by a zero
+    range), or trained nonsense without a word (no batch, every episode stalled at its first step)."""
+    recipe = {section: {field: value}}
+    with pytest.raises(ConfigError, match="%s: %s must be" % (section, field)):
+        run_configs(recipe, "td3", 0)
+
+
+def test_a_recipe_section_must_be_a_mapping_and_a_misspelt_one_is_named(tmp_path):
+    recipe = tmp_path / "recipe.yaml"
+    recipe.write_text("trainr:\n  epochs: 1\n")
+    with pytest.raises(ConfigError, match="unknown section 'trainr' \\(did you mean 'trainer'\\?\\)"):
+        load_recipe(str(recipe))
+    for text in ("env: [1, 2]\n", "worlds: 5\n"):
+        recipe.write_text(text)
+        with pytest.raises(ConfigError, match="section '(env|worlds)' must be a mapping"):
+            load_recipe(str(recipe))
+    recipe.write_text("env:\ntrainer:\n  epochs: 1\n")  # an empty section is no section
+    assert run_configs(load_recipe(str(recipe)), "td3")[1].epochs == 1
+
+
+def test_the_recipe_seed_holds_unless_a_flag_sets_one_and_the_agent_is_the_flags():
+    recipe = {"agent": {"agent": "gru_td3"}, "trainer": {"seed": 3, "progress": False}}
+    _, trainer = run_configs(recipe, "gru_td3")
+    assert trainer.seed == 3 and trainer.progress is False
+    assert run_configs(recipe, "gru_td3", seed=5)[1].seed == 5
+    assert run_configs({}, "td3")[1].seed == 0
+    with pytest.raises(ConfigError, match="agent.agent is 'gru_td3' but --agent is td3"):
+        run_configs(recipe, "td3")
+
+
+def test_a_full_disk_is_one_clear_error_and_the_run_resumes(tmp_path, monkeypatch):
+    import errno
+
+    import drl_nav.agents.checkpoint as checkpoint
+    from drl_nav.agents.trainer import RunStorageError
+    from drl_nav.config import UserError
+
+    run = tmp_path / "run"
+    train(*toy_configs(epochs=1), make_env, str(run))
+    real_save = torch.save
+
+    def full_disk(payload, stream):
+        real_save(payload, stream)
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(checkpoint.torch, "save", full_disk)
+    with pytest.raises(RunStorageError, match="No space left on device.*last.pt.*--resume") as caught:
+        train(*toy_configs(epochs=2), make_env, str(run), resume=True)
+    assert isinstance(caught.value, UserError)
+    monkeypatch.setattr(checkpoint.torch, "save", real_save)
+    assert load_checkpoint(str(run / "checkpoints" / "last.pt"))["extra"]["trainer"]["epoch"] == 1
+    assert not [p for p in os.listdir(str(run / "checkpoints")) if p.endswith(".tmp")]
+    assert len(train(*toy_configs(epochs=2), make_env, str(run), resume=True).rows) == 2
 
 
 @pytest.mark.parametrize("field,value", [("steps_per_epoch", 0), ("epochs", 0), ("eval_episodes", 0),

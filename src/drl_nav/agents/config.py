@@ -7,7 +7,7 @@ training run (epochs, evaluation, seeds).  Both are built from YAML sections wit
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Any, Optional, Sequence, Tuple
 
 from drl_nav.config import require_ints
 from drl_nav.env.shaping import TrainingReward
@@ -81,6 +81,14 @@ class AgentConfig:
             raise ValueError("history_length and hidden_sizes must be positive")
         if self.policy_delay < 1 or self.train_every < 1 or self.updates_per_train < 0:
             raise ValueError("policy_delay and train_every must be >= 1, updates_per_train >= 0")
+        # A value out of range would fail only once training reaches it (a negative noise std after start_steps)
+        # or train nonsense without a word (no batch, a discount above 1): refused here, naming the field.
+        require_ints(self, (("gru_hidden", 1), ("attention_size", 1), ("batch_size", 1), ("buffer_size", 1),
+                            ("start_steps", 0), ("expl_noise_decay_steps", 0)))
+        require_range(self, (("actor_lr", 0.0, None, False), ("critic_lr", 0.0, None, False),
+                             ("gamma", 0.0, 1.0, True), ("tau", 0.0, 1.0, False), ("policy_noise", 0.0, None, True),
+                             ("noise_clip", 0.0, None, True), ("expl_noise_start", 0.0, None, True),
+                             ("expl_noise_end", 0.0, None, True), ("actor_preactivation_penalty", 0.0, None, True)))
 
     def exploration_std(self, env_steps: int) -> float:
         """Exploration noise std after ``env_steps`` env steps (linear decay, then constant)."""
@@ -164,7 +172,9 @@ class TrainerConfig:
 
     def __post_init__(self) -> None:
         require_ints(self, (("epochs", 1), ("steps_per_epoch", 1), ("eval_episodes", 1), ("select_episodes", 0),
-                            ("torch_threads", 1), ("seed", 0), ("eval_seed", 0), ("select_seed", 0)))
+                            ("torch_threads", 1), ("seed", 0), ("eval_seed", 0), ("select_seed", 0),
+                            ("stall_steps", 0)))
+        require_range(self, (("proximity_range", 0.0, None, False),))
         if not 0.0 <= self.noise_free_episodes <= 1.0:
             raise ValueError("noise_free_episodes must be in [0, 1], got %r" % self.noise_free_episodes)
         if self.progress_distance not in ("path", "euclidean"):
@@ -182,3 +192,15 @@ class TrainerConfig:
                               n_sectors=n_sectors,
                               sector_range_scale=sector_range_scale,
                               path_distance=self.progress_distance == "path" and path_available)
+
+
+def require_range(config: Any, bounds: Sequence[Tuple[str, float, Optional[float], bool]]) -> None:
+    """Raise ``ValueError`` unless each named field is a finite number above its lower bound (or equal to it,
+    where the fourth item is True) and not above its upper bound (None: no upper bound)."""
+    for name, low, high, low_inclusive in bounds:
+        value = getattr(config, name)
+        number = float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else float("nan")
+        above = number >= low if low_inclusive else number > low
+        if not (above and (high is None or number <= high)):
+            interval = "%s%g, %s" % ("[" if low_inclusive else "(", low, "inf)" if high is None else "%g]" % high)
+            raise ValueError("%s must be in %s, got %r" % (name, interval, value))

@@ -8,6 +8,7 @@ that magnitude.
 """
 from __future__ import annotations
 
+import os
 from contextlib import contextmanager
 from typing import Iterator
 
@@ -27,3 +28,10 @@ def cpu_settings(threads: int, flush_denormal: bool) -> Iterator[None]:
         if flushed:
             torch.set_flush_denormal(False)
         torch.set_num_threads(previous_threads)
+
+
+def available_cores() -> int:
+    """CPU cores this process may run on (its affinity where the OS has one, else all of the machine's)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1

@@ -41,6 +41,7 @@ from drl_nav.agents.checkpoint import (
     tensors_to_arrays,
 )
 from drl_nav.agents.config import AgentConfig, TrainerConfig
+from drl_nav.agents.cpu import available_cores
 from drl_nav.agents.policy import HistoryPolicy
 from drl_nav.agents.replay import SequenceReplayBuffer
 from drl_nav.agents.rollout import EvalResult, evaluate
@@ -51,7 +52,12 @@ from drl_nav.config import config_to_dict
 from drl_nav.package_files import shipped_dir
 
 RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed", "async_evaluation")
-"""Trainer fields that may differ between a run and its resumption (none of them changes what is trained)."""
+"""Trainer fields that may differ between a run and its resumption (none of them changes what is trained, but
+another ``torch_threads`` changes the last bits of torch's sums, so such a resume warns)."""
+RESUMABLE_EXTRA = ("commit", "init_checkpoint", "env_overrides")
+"""Sections of the run's config beside ``agent`` and ``trainer`` that a resumption may change: the code's commit,
+the warm start (read from last.pt, not again), and the recipe's ``env:`` overrides (their effect is in ``env``
+and ``sim``, which must match, as must the world or ``worlds:`` mix)."""
 
 
 class TrainingWarning(UserWarning):
@@ -123,6 +129,7 @@ class LearningCore:
         elif self.config.init_from:
             self.full_config["init_checkpoint"] = self.warm_start()
         warn_if_no_updates(self.agent_config, self.config)
+        warn_if_oversubscribed(self.config)
         write_config_yaml(self.full_config, os.path.join(self.run_dir, "config.yaml"))
 
     def warm_start(self) -> Dict[str, str]:
@@ -275,12 +282,16 @@ class LearningCore:
             "best_by": self.best_by,
             "wall_time": self.wall_time, "rows": self.rows, "recent_outcomes": list(self.recent_outcomes),
             "explore_rng": self.explore_rng.bit_generator.state, "replay_rng": self.replay_rng.bit_generator.state,
-            "config": config_to_dict(self.config),
+            "config": config_to_dict(self.config), "run_config": self._run_config(),
         }
         if pending is not None:
             state["pending_row"] = pending.row
         replay = arrays_to_tensors(self.replay.state_dict()) if self.config.save_replay else None
         self.learner.save(os.path.join(self.checkpoint_dir, "last.pt"), {"trainer": state, "replay": replay})
+
+    def _run_config(self) -> Dict[str, Any]:
+        """The sections of config.yaml beside ``agent`` and ``trainer`` (env, world, warm start...)."""
+        return {key: value for key, value in self.full_config.items() if key not in ("agent", "trainer")}
 
     def _save_learner(self, path: str, learner_state: Dict[str, Any], extra: Dict[str, Any]) -> None:
         """What :meth:`TD3.save` writes, for a learner state taken earlier (the snapshot of an epoch)."""
@@ -302,9 +313,19 @@ class LearningCore:
                              config_to_dict(AgentConfig(agent=self.agent_config.agent)))
         wrong += _differences("trainer", config_to_dict(self.config), state["config"], RESUMABLE_CHANGES,
                               config_to_dict(TrainerConfig()))
+        stored = state.get("run_config")  # absent from checkpoints of older versions: not compared
+        if stored is not None:
+            wrong += _nested_differences("", _without(self._run_config(), RESUMABLE_EXTRA),
+                                         _without(stored, RESUMABLE_EXTRA))
+        threads = state["config"].get("torch_threads", self.config.torch_threads)
+        if threads != self.config.torch_threads:
+            warnings.warn("resuming %s with trainer.torch_threads = %d where it trained with %d: torch splits its sums "
+                          "over the threads, so the run goes on, but no longer bit for bit as an uninterrupted one"
+                          % (path, self.config.torch_threads, threads), TrainingWarning, stacklevel=3)
         if wrong:
-            raise CheckpointError("checkpoint %s: config differs from the run being resumed: %s"
-                                  % (path, "; ".join(wrong)))
+            more = " and %d more" % (len(wrong) - 6) if len(wrong) > 6 else ""
+            raise CheckpointError("checkpoint %s: config differs from the run being resumed: %s%s"
+                                  % (path, "; ".join(wrong[:6]), more))
         self.replay.load_state_dict(tensors_to_arrays(replay))
         self.explore_rng.bit_generator.state = state["explore_rng"]
         self.replay_rng.bit_generator.state = state["replay_rng"]
@@ -312,6 +333,8 @@ class LearningCore:
         self.best_return, self.wall_time = float(state["best_return"]), float(state["wall_time"])
         if state.get("best_by", "eval") != self.best_by:  # scored on other episodes: not comparable
             self.best_return = -float("inf")
+        if stored is not None and stored.get("init_checkpoint") is not None:  # what the run started from
+            self.full_config["init_checkpoint"] = stored["init_checkpoint"]
         self.rows = [dict(r) for r in state["rows"]]
         self.recent_outcomes.extend(state["recent_outcomes"])
         if state.get("pending_row") is not None:  # its evaluation did not finish: play it again
@@ -341,6 +364,16 @@ def warn_if_no_updates(agent_config: AgentConfig, trainer_config: TrainerConfig)
                                        agent_config.start_steps,
                                        "the init_from policy" if trainer_config.init_from else "an untrained policy"),
                       TrainingWarning, stacklevel=4)
+
+
+def warn_if_oversubscribed(trainer_config: TrainerConfig) -> None:
+    """Warn when ``torch_threads`` is more than the process's cores: the threads then wait for each other and
+    every update runs slower (several times, measured on 2 cores with 64 threads)."""
+    cores = available_cores()
+    if trainer_config.torch_threads > cores:
+        warnings.warn("trainer.torch_threads = %d is more than the %d CPU cores this process may use: the threads "
+                      "contend and training runs slower; set at most %d (1 is fastest for these small networks)"
+                      % (trainer_config.torch_threads, cores, cores), TrainingWarning, stacklevel=4)
 
 
 def selection_score(row: Mapping[str, Any]) -> float:
@@ -377,3 +410,37 @@ def _differences(section: str, expected: Mapping[str, Any], found: Mapping[str, 
     return ["%s.%s expected %r found %r" % (section, key, value, found.get(key))
             for key, value in expected.items()
             if key not in allowed and found.get(key, defaults.get(key, object())) != value]
+
+
+def _without(config: Mapping[str, Any], keys: tuple) -> Dict[str, Any]:
+    return {key: value for key, value in config.items() if key not in keys}
+
+
+def _nested_differences(prefix: str, expected: Any, found: Any) -> list:
+    """``env.max_steps expected 50 found 500`` for every leaf where two config trees differ."""
+    if isinstance(expected, Mapping) and isinstance(found, Mapping):
+        wrong = []
+        for key in list(expected) + [k for k in found if k not in expected]:
+            wrong += _nested_differences("%s%s." % (prefix, key), expected.get(key, _ABSENT), found.get(key, _ABSENT))
+        return wrong
+    if _plain(expected) == _plain(found):
+        return []
+    shown = ["(absent)" if value is _ABSENT else "{...}" if isinstance(value, Mapping) else _short(repr(_plain(value)))
+             for value in (expected, found)]
+    return ["%s expected %s found %s" % (prefix[:-1], shown[0], shown[1])]
+
+
+_ABSENT = object()
+
+
+def _short(text: str, limit: int = 60) -> str:
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _plain(value: Any) -> Any:
+    """Tuples as lists, so that a config read back from a checkpoint compares equal to the one in memory."""
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value

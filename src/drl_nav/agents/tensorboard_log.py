@@ -5,9 +5,10 @@ tag grouped by what it measures (``eval/R_epoch``, ``eval/success_rate``, ``trai
 ``train/mean_q``, ``select/select_success_rate``, ``speed/env_steps_per_s``...).  The files go to
 ``DIR/tensorboard/``.
 
-The events always match ``log.csv``: the first write of a process rewrites every row with a
-``purge_step`` at the first row, so that TensorBoard hides what an interrupted run had written past
-the checkpoint it resumed from.  Without the ``tensorboard`` package nothing is written (one
+The events always match ``log.csv``: the first write of a process rewrites every row after a
+``purge_step`` of 0, so that TensorBoard hides every event written before: what an interrupted run
+had written past the checkpoint it resumed from, and all of a run that ``--overwrite`` replaced
+(whose epochs may fall at other steps).  Without the ``tensorboard`` package nothing is written (one
 warning).  ``DRL_NAV_TENSORBOARD=0`` turns the files off.
 """
 from __future__ import annotations
@@ -74,7 +75,7 @@ class TensorBoardLog:
         if self._writer is None or len(rows) < self._written:
             if not rows:
                 return
-            self._open(purge_step=row_step(rows[0]))
+            self._open(purge_step=0)  # every row follows: nothing written before may stay visible
         for row in rows[self._written:]:
             step = row_step(row)
             for tag, value in row_scalars(row).items():

@@ -18,6 +18,7 @@ the end are the same, only ``log.csv`` and best.pt lag one epoch behind during t
 """
 from __future__ import annotations
 
+import errno
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Mapping, Optional
 
@@ -36,7 +37,15 @@ from drl_nav.agents.learning_core import (  # noqa: F401  (re-exported: the trai
 from drl_nav.agents.replay import SequenceReplayBuffer
 from drl_nav.agents.runlog import ProgressBar
 from drl_nav.agents.td3 import TD3
+from drl_nav.config import UserError
 from drl_nav.env.shaping import ProgressShaping
+
+STORAGE_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
+"""Errors of the disk, not of the run: a full disk, a quota, a file system mounted read-only."""
+
+
+class RunStorageError(UserError, OSError):
+    """The run directory cannot take the run's files any more (see :data:`STORAGE_ERRNOS`)."""
 
 
 @dataclass
@@ -89,7 +98,14 @@ class Trainer:
     # ------------------------------------------------------------------------------------------------- the loop
     def run(self, resume: bool = False) -> TrainResult:
         with cpu_settings(self.config.torch_threads, self.config.flush_denormal):
-            return self._run(resume)
+            try:
+                return self._run(resume)
+            except OSError as error:
+                if error.errno not in STORAGE_ERRNOS:
+                    raise
+                raise RunStorageError("cannot write the run's files in %s (%s); every file is replaced atomically, "
+                                      "so checkpoints/last.pt of the last epoch saved is intact: make room, then "
+                                      "continue with --resume" % (self.run_dir, error)) from error
 
     def _run(self, resume: bool) -> TrainResult:
         core = self.core
