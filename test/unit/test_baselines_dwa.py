@@ -106,3 +106,73 @@ def test_the_baselines_import_neither_rospy_nor_torch():
             "print([m for m in ('rospy', 'torch') if m in sys.modules], drl_nav.baselines.DWAPolicy.__module__)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["[]", "drl_nav.baselines.dwa"]
+
+
+@pytest.mark.parametrize("field, value", [
+    ("horizon", 0.05), ("horizon", math.nan), ("clearance_cap", 0.0), ("direction_step_deg", 0.0),
+    ("direction_step_deg", -1.0), ("max_lin_accel", -1.0), ("v_samples", 2.5), ("robot_radius", -0.1),
+])
+def test_dwa_config_refuses_out_of_range_values(field, value):
+    with pytest.raises(ValueError, match=field):
+        DWAConfig(**{field: value})
+
+
+def _open_scan(increment_sign=1.0, ranges=None, **fields):
+    n = 181
+    angle = increment_sign * math.pi / 2
+    values = dict(angle_min=-angle, angle_max=angle, angle_increment=increment_sign * math.pi / (n - 1),
+                  range_min=0.05, range_max=10.0, ranges=np.full(n, 3.0) if ranges is None else ranges)
+    values.update(fields)
+    return _Namespace(**values)
+
+
+class _Namespace:
+    def __init__(self, **fields):
+        self.__dict__.update(fields)
+
+
+def _obs():
+    obs = np.full(24, 0.5, dtype=np.float32)
+    obs[-4] = 0.3  # goal 3 m straight ahead, robot at rest
+    return obs
+
+
+def test_dwa_plans_the_same_on_a_clockwise_scan():
+    forward = DWAPolicy().act(_obs(), {"scan": _open_scan(1.0)})
+    clockwise = DWAPolicy().act(_obs(), {"scan": _open_scan(-1.0)})
+    assert clockwise.tolist() == forward.tolist()
+
+
+def test_dwa_ignores_finite_ranges_outside_the_valid_interval():
+    ranges = np.full(181, 3.0)
+    ranges[80:100] = 0.0  # "no reading" of a pre-REP-117 driver
+    ranges[10:20] = 50.0  # beyond range_max
+    points = scan_points(_open_scan(ranges=ranges))
+    assert points.shape == (151, 2)
+    assert np.hypot(points[:, 0], points[:, 1]) == pytest.approx(3.0)
+
+
+def test_dwa_takes_a_scan_without_range_min():
+    scan = _open_scan(ranges=np.full(181, 3.0))
+    bare = _Namespace(**{k: getattr(scan, k) for k in ("angle_min", "angle_max", "angle_increment", "range_max",
+                                                      "ranges")})
+    assert DWAPolicy().act(_obs(), {"scan": bare}).tolist() == DWAPolicy().act(_obs(), {"scan": scan}).tolist()
+
+
+def test_dwa_actions_on_a_noisy_simulated_episode_are_unchanged():
+    """Recorded before the degenerate-input fixes: the sim's scans (-inf, NaN, +inf, noise) give the same actions."""
+    from drl_nav.env.nav_env import NavEnv
+
+    env = NavEnv.from_world("train", seed=3, noise_std=0.05, dropout=0.05, max_steps=60)
+    policy = DWAPolicy()
+    obs, info = env.reset(seed=3)
+    actions, done = [], False
+    while not done:
+        actions.append(policy.act(obs, info))
+        obs, _, terminated, truncated, info = env.step(actions[-1])
+        done = terminated or truncated
+    actions = np.array(actions)
+    assert (len(actions), info["outcome"]) == (60, "timeout")
+    assert float(actions.sum()) == pytest.approx(17.10669542902282, abs=1e-9)
+    assert float((actions * actions).sum()) == pytest.approx(77.8680248027188, abs=1e-9)
+    assert float(obs.astype(np.float64).sum()) == pytest.approx(6.326055247336626, abs=1e-9)

@@ -28,7 +28,9 @@ one opens.  The defaults were tuned on the ``train`` world only (84 % of 50 epis
 """
 from __future__ import annotations
 
+import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any, Mapping, Optional, Tuple
 
@@ -81,22 +83,39 @@ class DWAConfig:
     """An arc that passes this close to the heading target gets the full heading score, m."""
 
     def __post_init__(self) -> None:
-        if self.horizon <= 0 or self.rollout_dt <= 0 or self.control_period <= 0 or self.lookahead <= 0:
-            raise ValueError("horizon, rollout_dt, control_period and lookahead must be positive")
-        if self.v_samples < 2 or self.omega_samples < 2:
-            raise ValueError("v_samples and omega_samples must be >= 2")
+        for name, value in dataclasses.asdict(self).items():
+            if isinstance(value, bool) or not math.isfinite(value):
+                raise ValueError("DWAConfig.%s must be a finite number, got %r" % (name, value))
+        for name in ("horizon", "rollout_dt", "control_period", "lookahead", "max_lin_accel", "max_ang_accel",
+                     "clearance_cap", "direction_step_deg"):
+            if not getattr(self, name) > 0:
+                raise ValueError("DWAConfig.%s must be positive, got %r" % (name, getattr(self, name)))
+        for name in ("robot_radius", "safety_margin", "corridor_margin", "target_reached_distance"):
+            if getattr(self, name) < 0:
+                raise ValueError("DWAConfig.%s must be >= 0, got %r" % (name, getattr(self, name)))
+        if round(self.horizon / self.rollout_dt) < 1:
+            raise ValueError("DWAConfig.horizon (%r s) must be at least about one rollout_dt (%r s)"
+                             % (self.horizon, self.rollout_dt))
+        for name in ("v_samples", "omega_samples"):
+            value = getattr(self, name)
+            if not isinstance(value, numbers.Integral) or value < 2:
+                raise ValueError("DWAConfig.%s must be an integer >= 2, got %r" % (name, value))
 
 
 def scan_points(scan: Any) -> np.ndarray:
     """(M, 2) scan returns in the robot frame, m (laser at the centre, x forward, y left).
 
     REP 117: ``+inf`` (nothing in range) and ``nan`` (dropped beam) give no point; ``-inf``
-    (closer than ``range_min``) is placed at ``range_min``.
+    (closer than ``range_min``) is placed at ``range_min``.  Finite values outside
+    [``range_min``, ``range_max``] are invalid by LaserScan's definition (older drivers send 0 for
+    "no reading") and give no point either, as :func:`drl_nav.env.sectors.clean_ranges` ignores them.
     """
     ranges = np.asarray(scan.ranges, dtype=np.float64)
+    range_min = float(getattr(scan, "range_min", 0.0))
     angles = scan.angle_min + scan.angle_increment * np.arange(ranges.size)
-    ranges = np.where(np.isneginf(ranges), scan.range_min, ranges)
-    keep = np.isfinite(ranges)
+    ranges = np.where(np.isneginf(ranges), range_min, ranges)
+    with np.errstate(invalid="ignore"):
+        keep = np.isfinite(ranges) & (ranges >= range_min) & (ranges <= float(scan.range_max))
     r, a = ranges[keep], angles[keep]
     return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
 
@@ -157,7 +176,8 @@ class DWAPolicy:
         scan = info.get("scan")
         if scan is None:
             raise KeyError("DWAPolicy needs info['scan'] (run it through drl_nav.eval.episodes.runner.run_episode)")
-        fov = (scan.angle_min, scan.angle_max)
+        # A LaserScan may sweep clockwise (negative increment, angle_min > angle_max).
+        fov = (min(scan.angle_min, scan.angle_max), max(scan.angle_min, scan.angle_max))
         v, omega = self.plan(obs, scan_points(scan), fov)
         self.last_choice = np.array([v, omega])
         return self.velocity_to_action(v, omega)

@@ -7,6 +7,8 @@ taken from :mod:`drl_nav.sim.config` so that they are written only once.
 """
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -25,6 +27,11 @@ class RewardConfig:
     """Weight of the measured linear velocity v (m/s) in the running reward (paper: 1)."""
     angular_weight: float = 1.0
     """Weight of the measured |omega| (rad/s) subtracted in the running reward (paper: 1)."""
+
+    def __post_init__(self) -> None:
+        for name in ("goal_reward", "collision_reward", "linear_weight", "angular_weight"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError("%s must be finite, got %r" % (name, getattr(self, name)))
 
 
 @dataclass(frozen=True)
@@ -55,16 +62,21 @@ class EnvConfig:
     """The reward terms (the ``reward:`` section), the paper's by default."""
 
     def __post_init__(self) -> None:
-        if self.n_sectors < 1:
-            raise ValueError("n_sectors must be >= 1")
+        if not _is_integer(self.n_sectors) or self.n_sectors < 1:
+            raise ValueError("n_sectors must be an integer >= 1, got %r" % (self.n_sectors,))
         if self.sector_fov_deg is not None and not 0.0 < self.sector_fov_deg <= 360.0:
             raise ValueError("sector_fov_deg must be in (0, 360] or None")
         for name in ("sector_range_scale", "goal_distance_scale", "v_max", "omega_max"):
-            if not getattr(self, name) > 0.0:
-                raise ValueError("%s must be positive" % name)
-        if self.goal_tolerance < 0.0:
-            raise ValueError("goal_tolerance must be >= 0")
-        if self.laser_collision_range is not None and not self.laser_collision_range > 0.0:
-            raise ValueError("laser_collision_range must be positive or None")
-        if self.max_steps is not None and self.max_steps < 1:
-            raise ValueError("max_steps must be >= 1 or None")
+            if not 0.0 < getattr(self, name) < math.inf:
+                raise ValueError("%s must be positive and finite, got %r" % (name, getattr(self, name)))
+        if not 0.0 <= self.goal_tolerance < math.inf:
+            raise ValueError("goal_tolerance must be >= 0 and finite, got %r" % (self.goal_tolerance,))
+        if self.laser_collision_range is not None and not 0.0 < self.laser_collision_range < math.inf:
+            raise ValueError("laser_collision_range must be positive and finite, or None")
+        if self.max_steps is not None and (not _is_integer(self.max_steps) or self.max_steps < 1):
+            raise ValueError("max_steps must be an integer >= 1 or None, got %r" % (self.max_steps,))
+
+
+def _is_integer(value: object) -> bool:
+    """An int (or numpy integer), not a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)

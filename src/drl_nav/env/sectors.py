@@ -61,6 +61,9 @@ def bin_scan_into_sectors(scan: Any, n_sectors: int = 20, sector_fov: Optional[f
     fov = None if sector_fov is None else float(sector_fov)
     geometry = (float(scan.angle_min), float(scan.angle_increment), int(ranges.size), int(n_sectors), fov)
     layout = sector_layout(*geometry)
+    range_max = float(scan.range_max)
+    if not 0.0 < range_max < math.inf:
+        raise ScanGeometryError("scan range_max must be positive and finite, got %r" % range_max)
     cleaned = clean_ranges(ranges, float(getattr(scan, "range_min", 0.0)), float(scan.range_max))
     return cleaned[layout].min(axis=1)
 

@@ -66,7 +66,7 @@ class EpisodeTracker:
     def __init__(self, config: EnvConfig = None, max_steps: Optional[int] = None) -> None:
         self.config = config or EnvConfig()
         limit = max_steps if max_steps is not None else self.config.max_steps
-        if limit is None or limit < 1:
+        if limit is None or isinstance(limit, bool) or not (math.isfinite(limit) and limit == int(limit) >= 1):
             raise ValueError("EpisodeTracker needs max_steps >= 1 (argument or EnvConfig.max_steps), got %r"
                              % limit)
         self.max_steps = int(limit)
@@ -87,7 +87,10 @@ class EpisodeTracker:
 
     def reset(self, scan: Any, pose: Any, twist: Any, goal: Sequence[float]) -> np.ndarray:
         """Start an episode towards ``goal`` (x, y in m, map frame); returns the initial state."""
-        self.goal = (float(goal[0]), float(goal[1]))
+        goal_xy = (float(goal[0]), float(goal[1]))
+        if not all(math.isfinite(v) for v in goal_xy):
+            raise ValueError("goal must be finite, got (%r, %r)" % goal_xy)
+        self.goal = goal_xy
         self.outcome = OUTCOME_RUNNING
         self.steps = 0
         self.path_length = 0.0
