@@ -20,6 +20,7 @@
 
   <!-- Used only by the nodes in nodes/ (through src/drl_nav/ros). -->
   <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
@@ -36,6 +37,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
+  <!-- evaluate's figures. rosbags (its bags) has no rosdep key: requirements.txt installs it. -->
+  <exec_depend>python3-matplotlib</exec_depend>
   <!-- rosdep key of PyTorch; in practice torch comes pinned (CPU build) from requirements.txt. -->
   <exec_depend>python3-torch</exec_depend>
 

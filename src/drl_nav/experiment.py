@@ -55,6 +55,12 @@ def _check_jobs(agents: Sequence[str], seeds: Sequence[int], epochs: Optional[in
     if not agents or not seeds:
         raise ConfigError("an experiment needs at least one agent and one seed, got agents %s and seeds %s"
                           % (list(agents), list(seeds)))
+    # A repeated agent or seed would be two jobs training in one run directory (at once, on Ray).
+    for what, values in (("agent", [str(a) for a in agents]), ("seed", [int(s) for s in seeds])):
+        repeated = sorted({v for v in values if values.count(v) > 1})
+        if repeated:
+            raise ConfigError("each %s may be named once, got %s twice or more in %s"
+                              % (what, ", ".join(str(v) for v in repeated), ",".join(str(v) for v in values)))
     recipe = load_recipe(config_path)
     for agent in agents:
         for seed in seeds:
@@ -132,9 +138,9 @@ def run_experiment(agents: Sequence[str], seeds: Sequence[int], out: str, worlds
     if print_table:
         print(text)
     if failed:
-        raise ExperimentError("%d of %d jobs failed (%s); run the same command again to resume them"
+        raise ExperimentError("%d of %d jobs failed (%s); %s"
                               % (len(failed), len(job_list), "; ".join("%s: %s" % (f["job"], f["error"])
-                                                                      for f in failed)))
+                                                                      for f in failed), _rerun_hint(failed)))
     return summary
 
 
@@ -161,13 +167,27 @@ def run_jobs_locally(jobs: Sequence[ExperimentJob], settings: ExperimentSettings
     return results
 
 
+OTHER_SETTINGS = "config differs from the run being resumed"
+"""What a job's error says when its run directory holds a run of another recipe or other flags."""
+
+
+def _rerun_hint(failed: Sequence[dict]) -> str:
+    """What to do about the failed jobs: rerun to resume them, unless a run was made with other settings (a rerun
+    would fail the same way)."""
+    if any(OTHER_SETTINGS in f["error"] for f in failed):
+        return ("a run made with another recipe or other flags is never mixed in: use another --out, or the recipe "
+                "and flags that made it; run the same command again to resume the others")
+    return "run the same command again to resume them"
+
+
 def _absolute_worlds(worlds: str) -> str:
     """World YAML paths made absolute (workers may run elsewhere); shipped world names unchanged."""
     return ",".join(os.path.abspath(w) if os.path.exists(w) else w for w in worlds.split(",") if w)
 
 
 def summarise(per_seed: Dict[int, dict]) -> Dict[str, dict]:
-    """{agent: {world: {metric: [mean, sd, n]}}} over the seeds (agents keyed by their metrics name)."""
+    """{agent: {world: {metric: [mean, sd, n]}}} over the seeds (agents keyed by their metrics name); sd is the
+    sample standard deviation, None (JSON null) where only one seed has the metric."""
     values: Dict[str, Dict[str, Dict[str, List[float]]]] = {}
     for metrics in per_seed.values():
         for agent, worlds in metrics.items():
@@ -176,30 +196,40 @@ def summarise(per_seed: Dict[int, dict]) -> Dict[str, dict]:
                 for key in SUMMARY_METRICS:
                     if key in m and m[key] is not None:
                         slot.setdefault(key, []).append(float(m[key]))
-    return {agent: {world: {key: [float(np.mean(v)), float(np.std(v, ddof=1)) if len(v) > 1 else 0.0, len(v)]
+    return {agent: {world: {key: [float(np.mean(v)), float(np.std(v, ddof=1)) if len(v) > 1 else None, len(v)]
                             for key, v in ms.items()}
                     for world, ms in worlds.items()}
             for agent, worlds in values.items()}
 
 
 def _mean_sd(m: dict, key: str, scale: float = 1.0, fmt: str = "%.0f") -> str:
+    """``mean ± sd``; the mean alone where one seed gave it (no sd to show)."""
     if key not in m:
         return "-"
     mean, sd, _ = m[key]
+    if sd is None:
+        return fmt % (mean * scale)
     return (fmt + " ± " + fmt) % (mean * scale, sd * scale)
 
 
+def _seed_count(m: dict) -> str:
+    """How many seeds a row's figures come from (fewer than asked where a job failed)."""
+    counts = sorted({n for _, _, n in m.values()})
+    return "/".join(str(n) for n in counts) if counts else "0"
+
+
 def format_summary(summary: Dict[str, dict], seeds: Sequence[int], failed: Sequence[dict] = ()) -> str:
-    lines = ["| agent | world | success | collisions | mean return | SPL |", "|---|---|---|---|---|---|"]
+    lines = ["| agent | world | seeds | success | collisions | mean return | SPL |", "|---|---|---|---|---|---|---|"]
     for agent, worlds in summary.items():
         for world, m in worlds.items():
-            lines.append("| %s | %s | %s %% | %s %% | %s | %s |" % (
-                agent, world, _mean_sd(m, "success_rate", 100), _mean_sd(m, "collision_rate", 100),
+            lines.append("| %s | %s | %s | %s %% | %s %% | %s | %s |" % (
+                agent, world, _seed_count(m), _mean_sd(m, "success_rate", 100), _mean_sd(m, "collision_rate", 100),
                 _mean_sd(m, "mean_return", 1, "%.1f"), _mean_sd(m, "spl", 1, "%.2f")))
     lines.append("")
-    lines.append("Mean ± sd over seeds %s." % ", ".join(str(s) for s in seeds))
+    lines.append("Mean ± sd over seeds %s (a row from one seed: its mean alone, as it has no sd)."
+                 % ", ".join(str(s) for s in seeds))
     if failed:
         lines.append("")
-        lines.append("Failed jobs, not in the table (run the command again to resume them):")
+        lines.append("Failed jobs, not in the table (%s):" % _rerun_hint(failed))
         lines.extend("- %s: %s" % (f["job"], f["error"]) for f in failed)
     return "\n".join(lines) + "\n"

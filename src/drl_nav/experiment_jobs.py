@@ -79,6 +79,11 @@ def evaluate_job(job: ExperimentJob, settings: ExperimentSettings) -> Dict[str, 
     suite = (settings.suite, settings.suite_extra) if settings.suite else None
     metrics = cached_metrics(eval_dir, [run_dir], settings.worlds, settings.episodes, suite)
     if metrics is None:
+        # The old key goes first: an evaluation killed after writing its metrics.json, but before the key below,
+        # would otherwise leave these metrics under the key of the evaluation they replaced.
+        stale = os.path.join(eval_dir, "evaluated.json")
+        if os.path.exists(stale):
+            os.remove(stale)
         if settings.suite:
             metrics = _run_suite(run_dir, eval_dir, settings)
         else:

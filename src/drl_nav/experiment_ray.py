@@ -9,8 +9,10 @@ display works on a cluster whose files the driver cannot read.  docs/ray.md: clu
 from __future__ import annotations
 
 import os
+import socket
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from .config import UserError
 from .experiment_jobs import ExperimentJob, ExperimentSettings, LogWatcher, evaluate_job, train_job
 from .experiment_progress import DONE, EVALUATING, FAILED, TRAINING, ExperimentProgress
 
@@ -23,14 +25,44 @@ def _package_path() -> str:
     return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+CONNECT_TIMEOUT_S = 5.0
+"""How long :func:`check_reachable` waits for a cluster's head to accept a connection."""
+
+
+class RayUnavailableError(UserError, RuntimeError):
+    """Ray is not installed, or the cluster named by ``--ray-address`` / ``RAY_ADDRESS`` cannot be reached."""
+
+
+def check_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """Raise :class:`RayUnavailableError` unless ``address`` (``HOST:PORT``, ``ray://HOST:PORT``) accepts a TCP
+    connection: ``ray.init`` would otherwise retry an unreachable head for minutes, printing only warnings.
+    ``auto``, ``local`` and an address without a port are left to Ray."""
+    host_port = address.split("://", 1)[-1].rstrip("/")
+    host, _, port = host_port.rpartition(":")
+    if not host or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as error:
+        raise RayUnavailableError("cannot reach the Ray cluster at %s (%s): start its head (`ray start --head`), "
+                                  "fix --ray-address / RAY_ADDRESS, or leave both out for a local Ray"
+                                  % (address, error.strerror or error)) from None
+
+
 def start_ray(address: Optional[str] = None, num_cpus: Optional[int] = None) -> Any:
     """``ray.init`` for an experiment: ``address`` (or ``RAY_ADDRESS``) joins a cluster, else a local Ray with
     ``num_cpus`` (default: all cores) starts inside this process's session."""
-    import ray
+    try:
+        import ray
+    except ImportError:
+        raise RayUnavailableError("the ray backend needs Ray (pip install 'ray[default]'), or use --backend "
+                                  "local") from None
 
     if ray.is_initialized():
         return ray
     address = address or os.environ.get("RAY_ADDRESS") or None
+    if address is not None:
+        check_reachable(address)
     kwargs: Dict[str, Any] = dict(include_dashboard=False, log_to_driver=False, configure_logging=False)
     if address is None:
         if num_cpus is None and hasattr(os, "sched_getaffinity"):
@@ -75,9 +107,11 @@ def run_jobs_on_ray(jobs: Sequence[ExperimentJob], settings: ExperimentSettings,
                     address: Optional[str] = None, retries: int = 1, num_cpus: Optional[int] = None,
                     poll_s: float = 1.0) -> Dict[str, JobResult]:
     """Run every job on Ray; return {job name: (metrics, error)}.  A Ray this call started is shut down."""
-    import ray as ray_module
-
-    started = not ray_module.is_initialized()
+    try:
+        import ray as ray_module
+    except ImportError:
+        ray_module = None  # start_ray says what to do
+    started = ray_module is None or not ray_module.is_initialized()
     ray = start_ray(address, num_cpus)
     try:
         return _run(ray, jobs, settings, progress, retries, poll_s)

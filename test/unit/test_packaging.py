@@ -76,6 +76,32 @@ def test_manifest_declares_runtime_dependencies(manifest):
     assert "rostest" in names(manifest.test_depends)
 
 
+# The rosdep key of each Python library the code imports (rosbags, tensorboard, gymnasium and ray have none:
+# requirements.txt installs them); ROS packages are their own keys.
+ROSDEP_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "cv2": "python3-opencv", "torch": "python3-torch",
+               "matplotlib": "python3-matplotlib"}
+ROS_PACKAGES = ("rospy", "rosgraph", "roslaunch", "tf2_ros", "rosbag")
+
+
+def imported_top_level_modules() -> set:
+    """The top-level names that src/drl_nav and nodes/ import, anywhere in a file (also inside functions)."""
+    files = list((SRC_DIR / "drl_nav").rglob("*.py")) + NODE_FILES
+    found = set()
+    for path in files:
+        for match in re.finditer(r"^\s*(?:import|from)\s+([A-Za-z_][A-Za-z0-9_]*)", path.read_text(), re.M):
+            found.add(match.group(1))
+    return found
+
+
+def test_manifest_declares_every_imported_ros_package_and_library(manifest):
+    imported = imported_top_level_modules()
+    needed = {ROSDEP_KEYS[m] for m in imported if m in ROSDEP_KEYS}
+    needed |= {m for m in imported if m in ROS_PACKAGES or m.endswith(("_msgs", "_srvs"))}
+    declared = names(manifest.exec_depends) | names(manifest.build_export_depends)
+    assert {"rospy", "rosgraph", "python3-matplotlib", "sensor_msgs"} <= needed  # the scan sees them
+    assert sorted(needed - declared) == []
+
+
 def test_message_dependencies_are_exported(manifest):
     exported = cmake_call_arguments("catkin_package")
     assert {"message_runtime", "std_msgs", "geometry_msgs"} <= set(exported)
