@@ -48,6 +48,8 @@ def prepare_run_dir(out: str, resume: bool, overwrite: bool) -> None:
     run's files are deleted first, so no stale best.pt or log rows survive).  Resuming needs ``last.pt``: a
     folder with more trained epochs than a kill in the first one leaves, but no ``last.pt`` (a shipped or
     copied model, a run whose last.pt was deleted), is refused rather than trained afresh over."""
+    if resume and overwrite:
+        raise RunExistsError("--resume continues the run in %s and --overwrite deletes it: pass one of them" % out)
     found = [name for name in RUN_FILES if os.path.exists(os.path.join(out, name))]
     if found and not resume:
         if not overwrite:

@@ -2,6 +2,8 @@
 errors for impossible parameters, and files that World.load and NavEnv read back unchanged."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -121,9 +123,24 @@ def test_corridor_networks_have_dead_ends_and_pockets():
     ("corridors", "width_range", [0.5, 2.0], "width_range: 0.50 m is narrower than the robot"),
     ("pillars", "channel_width_range", [0.45, 1.0], "channel_width_range: 0.45 m is narrower than the robot"),
     ("open", "wall_length_range", [3.0, 1.0], r"wall_length_range must be \[min, max\]"),
+    # absurd values: each hung, crashed inside numpy, or reported a free-space failure before
+    ("office", "furniture_per_room_range", [0, 1e6], r"<= max <= 20, got"),
+    ("office", "room_width_range", [2.5, 1e4], r"<= max <= 20, got"),
+    ("office", "steps_per_m", float("nan"), "steps_per_m must be positive and finite"),
+    ("office", "goal_distance_fraction", 5.0, r"goal_distance_fraction must be in \[0, 1\]"),
+    ("office", "goal_distance_fraction", -1.0, r"goal_distance_fraction must be in \[0, 1\]"),
+    ("office", "min_goal_distance", float("nan"), "min_goal_distance must be in"),
+    ("office", "second_door_probability", float("nan"), r"second_door_probability must be in \[0, 1\], got nan"),
+    ("pillars", "radius_range", [0.1, 100.0], r"radius_range must be .*<= 1, got"),
+    ("pillars", "channel_density", float("nan"), "channel_density must be in"),
+    ("pillars", "channel_count_range", [1, 1e6], r"<= max <= 10, got"),
+    ("maze", "braid_range", [0.2, 1.5], r"braid_range must be .*<= 1, got"),
+    ("corridors", "node_share_range", [0.5, float("nan")], "node_share_range must be"),
+    ("open", "box_density_range", [3.0, 1e6], r"<= max <= 100, got"),
 ])
 def test_impossible_parameters_give_a_clear_error(family, key, value, message):
-    config = family_config(family, {key: value})
+    """Set through the Python API (a YAML recipe refuses NaN earlier, in build_config)."""
+    config = dataclasses.replace(family_config(family), **{key: tuple(value) if isinstance(value, list) else value})
     with pytest.raises(FamilyConfigError, match=message):
         generate_world(family, 0, config=config)
 

@@ -18,6 +18,7 @@ from drl_nav.agents.checkpoint import load_checkpoint
 from drl_nav.agents.runlog import WALL_TIME_COLUMNS, read_log_csv
 from drl_nav.agents.td3 import TD3
 from drl_nav.agents.trainer import TrainingWarning
+from drl_nav.checkpoint_paths import CheckpointError
 from drl_nav.config import ConfigError
 from drl_nav.training import RunExistsError, git_commit, load_recipe, prepare_run_dir, run_configs, train_from_cli
 from ros_fixtures import REPO_ROOT
@@ -69,6 +70,17 @@ def test_resume_without_last_pt_refuses_a_trained_folder_but_not_a_first_epoch_k
     (first / "checkpoints" / "last.pt").unlink()
     prepare_run_dir(str(first), resume=True, overwrite=False)
     prepare_run_dir(str(tmp_path / "new"), resume=True, overwrite=False)  # nothing there yet: a fresh start
+
+
+def test_resume_with_overwrite_and_resume_with_fewer_epochs_than_trained_are_refused(tmp_path):
+    """Both did nothing the user could see: --overwrite was ignored, and fewer epochs trained nothing."""
+    run = tmp_path / "run"
+    train(*toy_configs(epochs=2), make_env, str(run))
+    with pytest.raises(RunExistsError, match="--resume .* --overwrite .*pass one of them"):
+        prepare_run_dir(str(run), resume=True, overwrite=True)
+    with pytest.raises(CheckpointError, match="trained 2 epochs, more than epochs = 1.*at least 2"):
+        train(*toy_configs(epochs=1), make_env, str(run), resume=True)
+    assert len(train(*toy_configs(epochs=2), make_env, str(run), resume=True).rows) == 2  # as many: finished
 
 
 @pytest.mark.parametrize("section,field,value", [

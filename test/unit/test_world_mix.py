@@ -89,6 +89,20 @@ def test_weights_paths_and_episodes_per_world(tmp_path):
     assert all(names[i] == names[i + 1] for i in range(0, 20, 2))
 
 
+def test_a_paths_folder_named_like_a_drawn_family_is_refused(tmp_path):
+    """Its episodes would land in that family's success column of log.csv."""
+    folder = tmp_path / "office"
+    generate_world("maze", 1).write(str(folder))
+    mix = WorldMixConfig.from_yaml({"families": {"office": {"weight": 1.0}, "maze": {"weight": 0.0}},
+                                    "paths": [str(folder)], "paths_weight": 1.0})
+    with pytest.raises(ConfigError, match="'office' is named like a family of the mix"):
+        WorldMixEnv(mix, seed=0)
+    maze = tmp_path / "maze"  # a family left out of the mix (weight 0) has no column to share
+    generate_world("maze", 2).write(str(maze))
+    WorldMixEnv(WorldMixConfig.from_yaml({"families": {"office": {"weight": 1.0}, "maze": {"weight": 0.0}},
+                                          "paths": [str(maze)], "paths_weight": 1.0}), seed=0)
+
+
 def test_worlds_section_errors_and_round_trip():
     with pytest.raises(ConfigError, match="did you mean 'families'"):
         WorldMixConfig.from_yaml({"familys": {}})

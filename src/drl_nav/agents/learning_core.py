@@ -326,6 +326,12 @@ class LearningCore:
             more = " and %d more" % (len(wrong) - 6) if len(wrong) > 6 else ""
             raise CheckpointError("checkpoint %s: config differs from the run being resumed: %s%s"
                                   % (path, "; ".join(wrong[:6]), more))
+        if int(state["epoch"]) > self.config.epochs:
+            raise CheckpointError("checkpoint %s: the run has trained %d epochs, more than epochs = %d, so there is "
+                                  "nothing to resume; leave --epochs out or pass at least %d (its best.pt and "
+                                  "log.csv are the %d-epoch run's)"
+                                  % (path, int(state["epoch"]), self.config.epochs, int(state["epoch"]),
+                                     int(state["epoch"])))
         self.replay.load_state_dict(tensors_to_arrays(replay))
         self.explore_rng.bit_generator.state = state["explore_rng"]
         self.replay_rng.bit_generator.state = state["replay_rng"]

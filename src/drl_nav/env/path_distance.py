@@ -15,7 +15,7 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from ..sim.geometry import inflate
+from ..sim.geometry import coarsen_any, inflate
 from ..sim.shortest_path import distance_field
 
 
@@ -25,10 +25,7 @@ class PathDistance:
     def __init__(self, blocked: np.ndarray, resolution: float, origin_xy: Sequence[float], goal_xy: Sequence[float],
                  robot_radius: float, cell: float = 0.1) -> None:
         factor = max(1, int(round(cell / resolution)))
-        free_fine = ~inflate(blocked, robot_radius / resolution)
-        h, w = (free_fine.shape[0] // factor) * factor, (free_fine.shape[1] // factor) * factor
-        # A coarse cell is free when any of its fine cells is: narrow passages stay open.
-        free = free_fine[:h, :w].reshape(h // factor, factor, w // factor, factor).any(axis=(1, 3))
+        free = coarsen_any(~inflate(blocked, robot_radius / resolution), factor)
         self.cell = resolution * factor
         self.origin = (float(origin_xy[0]), float(origin_xy[1]))
         self.goal = (float(goal_xy[0]), float(goal_xy[1]))

@@ -173,6 +173,11 @@ class WorldMixEnv:
         self.mix.validate(self.sim_config.robot.radius)
         self.rng = np.random.default_rng(seed)
         self._files = world_files(self.mix.paths)
+        clash = sorted({group for group, _ in self._files} & {f.name for f in self.mix.families if f.weight > 0})
+        if clash:
+            raise ConfigError("worlds.paths: '%s' is named like a family of the mix, so log.csv would count its "
+                              "episodes in that family's success column; rename the folder or world"
+                              % "', '".join(clash))
         self._file_envs: Dict[str, NavEnv] = {}
         weights = [f.weight for f in self.mix.families]
         if self._files:

@@ -62,6 +62,20 @@ def inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
     return (distance_to_blocked(blocked) - 0.5) < radius_cells
 
 
+def coarsen_any(mask: np.ndarray, factor: int, keep_edges: bool = False) -> np.ndarray:
+    """``mask`` on a grid ``factor`` times coarser: a coarse cell is True when any of its fine cells is (a free
+    mask keeps narrow passages open).  The last partial row and column of coarse cells are dropped, or with
+    ``keep_edges`` kept, their missing fine cells counted False."""
+    rows, cols = mask.shape
+    if keep_edges:
+        padded = np.zeros((-(-rows // factor) * factor, -(-cols // factor) * factor), dtype=bool)
+        padded[:rows, :cols] = mask
+        mask = padded
+    else:
+        mask = mask[:(rows // factor) * factor, :(cols // factor) * factor]
+    return mask.reshape(mask.shape[0] // factor, factor, mask.shape[1] // factor, factor).any(axis=(1, 3))
+
+
 def distance_to_blocked(blocked: np.ndarray) -> np.ndarray:
     """Per cell, the centre-to-centre distance (cells) to the nearest blocked cell, beyond the map included.
 

@@ -32,9 +32,10 @@ SHAPES = ("disc", "box")
 MOTIONS = ("bounce", "patrol", "random_walk")
 MIXED = "mixed"
 _BOUNCE, _PATROL, _WALK = 0, 1, 2
-DISPLAY_RGBA = {"disc": (0.85, 0.2, 0.75, 0.9), "box": (0.95, 0.55, 0.1, 0.9)}
-"""Colour of each shape wherever movers are drawn (rviz markers, bags, figures): magenta discs and
-orange boxes, apart from the black walls and the random boxes."""
+DISPLAY_RGBA = {"disc": (1.0, 0.8, 0.0, 0.9), "box": (0.85, 0.3, 0.1, 0.9)}
+"""Colour of each shape wherever movers are drawn (rviz markers, bags, figures): gold discs and vermilion
+boxes, apart from the black walls and random boxes, rviz's magenta path and cyan scan, and the agents'
+colours in the figures (drl_nav.eval.outputs.colours)."""
 
 
 class MoverPlacementError(ValueError):

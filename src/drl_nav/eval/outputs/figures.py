@@ -10,6 +10,7 @@ from ..episodes.records import EpisodeRecord
 from ..metrics.aggregate import block_means
 from . import charts
 from .colours import hex_to_bgr
+from .out_dir import FIGURE_NAMES
 from .paper_results import PAPER_TEST1
 from .trajectories import PathStyle, agent_world_figure, draw_episode_figure, episode_caption, save_png
 
@@ -43,7 +44,7 @@ def make_figures(out: str, records: Sequence[EpisodeRecord], agents: Sequence[Ev
             blocks = {labels[a]: block_means(rs, block) for a, rs in per_agent.items()}
             paper_means = {labels[a.name]: PAPER_TEST1[a.kind]["mean_block_reward"] for a in agents
                            if a.kind in PAPER_TEST1 and a.name in per_agent} if world_name == "test1" else None
-            written.append(charts.plot_block_rewards(blocks, colours, os.path.join(out, "%s_block_rewards.png"
+            written.append(charts.plot_block_rewards(blocks, colours, os.path.join(out, FIGURE_NAMES["block_rewards"]
                                                                                    % world_name), block, world_name,
                                                      paper_means))
             counts = {labels[a]: sum(r.collision for r in rs) for a, rs in per_agent.items()}
@@ -51,14 +52,14 @@ def make_figures(out: str, records: Sequence[EpisodeRecord], agents: Sequence[Ev
             paper_counts = {labels[a.name]: PAPER_TEST1[a.kind]["n_coll"] for a in agents
                             if a.kind in PAPER_TEST1 and a.name in per_agent} if world_name == "test1" else None
             written.append(charts.plot_collisions(counts, totals, colours, os.path.join(
-                out, "%s_collisions.png" % world_name), world_name, paper_counts))
+                out, FIGURE_NAMES["collisions"] % world_name), world_name, paper_counts))
         for agent in agents:
             rs = per_agent.get(agent.name)
             if not rs:
                 continue
             image = agent_world_figure(world, rs, agent.label, hex_to_bgr(agent.colour), goal_tolerance=goal_tolerance,
                                        robot_radius=robot_radius)
-            written.append(save_png(image, os.path.join(out, "trajectory_%s_%s.png" % (_safe(agent.name),
+            written.append(save_png(image, os.path.join(out, FIGURE_NAMES["trajectory"] % (_safe(agent.name),
                                                                                        world_name))))
         written += overlay_figures(out, world, per_agent, agents, goal_tolerance, robot_radius)
     return written
@@ -73,10 +74,10 @@ def training_figures(out: str, agents: Sequence[EvaluatedAgent], window: int = 1
         log = charts.read_training_log(agent.training_log)
         logs[agent.label] = log
         written.append(charts.plot_training_curve(log, agent.label, agent.colour, os.path.join(
-            out, "training_%s.png" % _safe(agent.name)), window))
+            out, FIGURE_NAMES["training"] % _safe(agent.name)), window))
     if logs:
         colours = {a.label: a.colour for a in agents}
-        written.append(charts.plot_training_comparison(logs, colours, os.path.join(out, "training_moving_averages.png"),
+        written.append(charts.plot_training_comparison(logs, colours, os.path.join(out, FIGURE_NAMES["training_all"]),
                                                        window))
     return written
 
@@ -95,7 +96,7 @@ def overlay_figures(out: str, world: World, per_agent: Mapping[str, Sequence[Epi
     if len(styles) >= 2:
         image = draw_episode_figure(world, styles, "All agents in %s, %s" % (world.name, what), goal_tolerance,
                                     robot_radius)
-        written.append(save_png(image, os.path.join(out, "trajectories_%s.png" % world.name)))
+        written.append(save_png(image, os.path.join(out, FIGURE_NAMES["overlay"] % world.name)))
     by_kind: Dict[str, PathStyle] = {}  # one model of each kind, the plain-named one (two TD3s are no pair)
     for agent, style in zip([a for a in agents if first(a) is not None], styles):
         if agent.kind not in by_kind or agent.name == agent.kind:
@@ -104,7 +105,7 @@ def overlay_figures(out: str, world: World, per_agent: Mapping[str, Sequence[Epi
     if len(pair) == 2:
         image = draw_episode_figure(world, pair, "TD3 vs GRU-Attention TD3 in %s, %s" % (world.name, what),
                                     goal_tolerance, robot_radius)
-        written.append(save_png(image, os.path.join(out, "trajectories_td3_vs_gru_attention_td3_%s.png"
+        written.append(save_png(image, os.path.join(out, FIGURE_NAMES["paper_overlay"]
                                                     % world.name)))
     return written
 

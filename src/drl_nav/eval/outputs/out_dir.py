@@ -16,9 +16,20 @@ from ...config import ConfigError
 OUTPUT_FILES = ("metrics.json", "metrics.csv", "episodes.csv", "trajectories.json", "run.json", "report.md",
                 "noise.json")
 """Files of every evaluation (``noise.json``: with a noise sweep)."""
-OUTPUT_PATTERNS = ("training_*.png", "*_block_rewards.png", "*_collisions.png", "trajectory_*.png",
-                   "trajectories_*.png", "noise_robustness.png")
-"""The figures (see :func:`drl_nav.eval.outputs.figures.make_figures` and the noise sweep)."""
+FIGURE_NAMES = {
+    "training": "training_%s.png",  # an agent
+    "training_all": "training_moving_averages.png",
+    "block_rewards": "%s_block_rewards.png",  # a world
+    "collisions": "%s_collisions.png",  # a world
+    "trajectory": "trajectory_%s_%s.png",  # an agent, a world
+    "overlay": "trajectories_%s.png",  # a world
+    "paper_overlay": "trajectories_td3_vs_gru_attention_td3_%s.png",  # a world
+    "noise": "noise_robustness.png",
+}
+"""File name of each figure, ``%s`` for its agent and world (:func:`drl_nav.eval.outputs.figures.make_figures`
+and the noise sweep write them under these names)."""
+OUTPUT_PATTERNS = tuple(sorted({name.replace("%s", "*") for name in FIGURE_NAMES.values()}))
+"""The figures as file name patterns."""
 EVIDENCE_FILES = ("metrics.json", "run.json", "episodes.csv", "trajectories.json", "noise.json")
 """Any of these in OUT means that an evaluation ran there before."""
 BAGS_FOLDER = "bags"

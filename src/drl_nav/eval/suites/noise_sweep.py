@@ -14,6 +14,7 @@ from ..episodes.protocol import DEFAULT_EVAL_SEED, episode_plan
 from ..episodes.records import EpisodeRecord
 from ..metrics.aggregate import summarise
 from ..outputs.charts import plot_noise_robustness
+from ..outputs.out_dir import FIGURE_NAMES
 from ..outputs.report import write_json, write_report
 
 NOISE_LEVELS = (0.0, 0.05, 0.1, 0.2)
@@ -72,7 +73,7 @@ def write_noise_outputs(out: str, agents: Sequence[EvaluatedAgent], world: World
     written = [write_json(os.path.join(out, "noise.json"), data)]
     colours = {a.label: a.colour for a in agents}
     by_label = {a.label: results[a.name] for a in agents}
-    written.append(plot_noise_robustness(by_label, colours, os.path.join(out, "noise_robustness.png"), world.name))
+    written.append(plot_noise_robustness(by_label, colours, os.path.join(out, FIGURE_NAMES["noise"]), world.name))
     return written
 
 

@@ -37,11 +37,18 @@ class FamilyConfigError(ConfigError):
     """A family's parameters cannot give a valid world (a range upside down, a door narrower than the robot)."""
 
 
-def check_range(family: str, name: str, value: Range, low: float = 0.0) -> None:
-    """Raise :class:`FamilyConfigError` unless ``value`` is ``[min, max]`` with ``low <= min <= max``."""
-    if len(value) != 2 or not low <= value[0] <= value[1]:
-        raise FamilyConfigError("%s.%s must be [min, max] with %g <= min <= max, got %s"
-                                % (family, name, low, list(value)))
+def check_range(family: str, name: str, value: Range, low: float = 0.0, high: float = SIZE_LIMITS[1]) -> None:
+    """Raise :class:`FamilyConfigError` unless ``value`` is ``[min, max]`` with ``low <= min <= max <= high``
+    (NaN fails); ``high`` defaults to the largest map side, the bound of any length in a map."""
+    if len(value) != 2 or not low <= value[0] <= value[1] <= high:
+        raise FamilyConfigError("%s.%s must be [min, max] with %g <= min <= max <= %g, got %s"
+                                % (family, name, low, high, list(value)))
+
+
+def check_probability(family: str, name: str, value: float) -> None:
+    """Raise :class:`FamilyConfigError` unless ``value`` lies in [0, 1] (NaN fails)."""
+    if not 0.0 <= value <= 1.0:
+        raise FamilyConfigError("%s.%s must be in [0, 1], got %s" % (family, name, value))
 
 
 def check_passable(family: str, name: str, width: float, robot_radius: float, resolution: float) -> None:
@@ -102,10 +109,13 @@ class FamilyConfig:
             raise FamilyConfigError("%s.resolution must be in (0, 0.2] m, got %g" % (family, self.resolution))
         if not 0.0 < self.wall_thickness <= 1.0:
             raise FamilyConfigError("%s.wall_thickness must be in (0, 1] m" % family)
-        if not (0.0 <= self.min_reachable_share <= 1.0 and 0.0 <= self.min_free_share <= 1.0):
-            raise FamilyConfigError("%s.min_reachable_share and min_free_share must be in [0, 1]" % family)
-        if self.steps_per_m <= 0.0:
-            raise FamilyConfigError("%s.steps_per_m must be positive" % family)
+        for name in ("min_reachable_share", "min_free_share", "goal_distance_fraction"):
+            check_probability(family, name, getattr(self, name))
+        if not 0.0 <= self.min_goal_distance <= high:
+            raise FamilyConfigError("%s.min_goal_distance must be in [0, %g] m, got %s"
+                                    % (family, high, self.min_goal_distance))
+        if not 0.0 < self.steps_per_m < math.inf:
+            raise FamilyConfigError("%s.steps_per_m must be positive and finite, got %s" % (family, self.steps_per_m))
 
 
 def draw(rng: np.random.Generator, value: Range) -> float:

@@ -18,6 +18,7 @@ from .base import (
     Range,
     Sketch,
     check_passable,
+    check_probability,
     check_range,
     draw,
     make_scenario,
@@ -59,14 +60,11 @@ class CorridorsConfig(FamilyConfig):
         if self.node_spacing_range[0] < self.width_range[1] + self.wall_thickness:
             raise FamilyConfigError("%s.node_spacing_range must start at >= the widest corridor plus a wall (%.2f m)"
                                     % (family, self.width_range[1] + self.wall_thickness))
-        check_range(family, "node_share_range", self.node_share_range)
+        check_range(family, "node_share_range", self.node_share_range, high=1.0)
         for name in ("stub_length_range", "pocket_width_range", "pocket_depth_range"):
             check_range(family, name, getattr(self, name))
         for name in ("loop_probability", "stub_probability", "pocket_probability"):
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                raise FamilyConfigError("%s.%s must be in [0, 1]" % (family, name))
-        if self.node_share_range[1] > 1.0:
-            raise FamilyConfigError("%s.node_share_range must lie in [0, 1]" % family)
+            check_probability(family, name, getattr(self, name))
 
 
 def draw_corridors(config: CorridorsConfig, rng: np.random.Generator, width: float, height: float) -> Drawing:

@@ -19,6 +19,7 @@ from .base import (
     Range,
     Sketch,
     check_passable,
+    check_probability,
     check_range,
     draw,
     make_scenario,
@@ -44,9 +45,8 @@ class MazeConfig(FamilyConfig):
         FamilyConfig.validate(self, family, robot_radius)
         check_range(family, "passage_width_range", self.passage_width_range)
         check_passable(family, "passage_width_range", self.passage_width_range[0], robot_radius, self.resolution)
-        check_range(family, "braid_range", self.braid_range)
-        if self.braid_range[1] > 1.0 or not 0.0 <= self.perfect_probability <= 1.0:
-            raise FamilyConfigError("%s: braid_range and perfect_probability must lie in [0, 1]" % family)
+        check_range(family, "braid_range", self.braid_range, high=1.0)
+        check_probability(family, "perfect_probability", self.perfect_probability)
         cell = self.passage_width_range[1] + self.wall_thickness
         if self.size_range[0] < 2 * cell + self.wall_thickness:
             raise FamilyConfigError("%s: size_range starts below two cells of the widest passage (%.2f m)"

@@ -19,6 +19,7 @@ from .base import (
     Range,
     Sketch,
     check_passable,
+    check_probability,
     check_range,
     draw,
     draw_int,
@@ -26,6 +27,8 @@ from .base import (
 )
 
 Rect = Tuple[float, float, float, float]
+MAX_FURNITURE = 20
+"""Most furniture boxes per room a range may ask for."""
 
 
 @dataclass(frozen=True)
@@ -57,8 +60,9 @@ class OfficeConfig(FamilyConfig):
     def validate(self, family: str, robot_radius: float) -> None:
         FamilyConfig.validate(self, family, robot_radius)
         for name in ("corridor_width_range", "room_width_range", "room_depth_range", "door_width_range",
-                     "furniture_per_room_range", "furniture_size_range"):
+                     "furniture_size_range"):
             check_range(family, name, getattr(self, name))
+        check_range(family, "furniture_per_room_range", self.furniture_per_room_range, high=MAX_FURNITURE)
         check_passable(family, "door_width_range", self.door_width_range[0], robot_radius, self.resolution)
         check_passable(family, "corridor_width_range", self.corridor_width_range[0], robot_radius,
                        self.resolution)
@@ -66,8 +70,7 @@ class OfficeConfig(FamilyConfig):
             raise FamilyConfigError("%s.room_width_range must start at >= the widest door plus its frame "
                                     "(%.2f m)" % (family, self.door_width_range[1] + 2 * self.wall_thickness + 0.2))
         for name in ("second_door_probability", "spine_probability"):
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                raise FamilyConfigError("%s.%s must be in [0, 1]" % (family, name))
+            check_probability(family, name, getattr(self, name))
 
 
 class Room(NamedTuple):

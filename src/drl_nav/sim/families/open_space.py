@@ -7,9 +7,11 @@ from typing import List, Tuple
 import numpy as np
 
 from ..scenario import BoxesConfig
-from .base import Drawing, FamilyConfig, FamilyConfigError, Range, Sketch, check_range, draw, make_scenario
+from .base import SIZE_LIMITS, Drawing, FamilyConfig, FamilyConfigError, Range, Sketch, check_range, draw, make_scenario
 
 Rect = Tuple[float, float, float, float]
+MAX_DENSITY_PER_100M2 = 100.0
+"""Most walls, blocks or boxes per 100 m^2 a range may ask for (one per m^2)."""
 
 
 @dataclass(frozen=True)
@@ -34,11 +36,12 @@ class OpenConfig(FamilyConfig):
     def validate(self, family: str, robot_radius: float) -> None:
         FamilyConfig.validate(self, family, robot_radius)
         for name in ("wall_density_range", "block_density_range", "box_density_range"):
-            check_range(family, name, getattr(self, name))
+            check_range(family, name, getattr(self, name), high=MAX_DENSITY_PER_100M2)
         for name in ("wall_length_range", "block_size_range", "box_size_range"):
             check_range(family, name, getattr(self, name), low=1e-3)
-        if self.obstacle_gap < 0.0:
-            raise FamilyConfigError("%s.obstacle_gap must be >= 0 m" % family)
+        if not 0.0 <= self.obstacle_gap <= SIZE_LIMITS[1]:
+            raise FamilyConfigError("%s.obstacle_gap must be in [0, %g] m, got %s"
+                                    % (family, SIZE_LIMITS[1], self.obstacle_gap))
 
 
 def draw_open(config: OpenConfig, rng: np.random.Generator, width: float, height: float) -> Drawing:

@@ -19,10 +19,18 @@ from .base import (
     Range,
     Sketch,
     check_passable,
+    check_probability,
     check_range,
     draw,
     make_scenario,
 )
+
+MAX_DENSITY = 4.0
+"""Most pillars per m^2 a density may ask for (a field stops earlier, once no more fit)."""
+MAX_RADIUS = 1.0
+"""Largest pillar radius, m."""
+MAX_CHANNELS = 10
+"""Most channels across one field."""
 
 
 @dataclass(frozen=True)
@@ -48,14 +56,16 @@ class PillarsConfig(FamilyConfig):
 
     def validate(self, family: str, robot_radius: float) -> None:
         FamilyConfig.validate(self, family, robot_radius)
-        check_range(family, "density_range", self.density_range)
-        check_range(family, "radius_range", self.radius_range, low=self.resolution)
+        check_range(family, "density_range", self.density_range, high=MAX_DENSITY)
+        check_range(family, "radius_range", self.radius_range, low=self.resolution, high=MAX_RADIUS)
         check_range(family, "gap_range", self.gap_range)
         check_range(family, "channel_width_range", self.channel_width_range)
-        check_range(family, "channel_count_range", self.channel_count_range, low=1)
+        check_range(family, "channel_count_range", self.channel_count_range, low=1, high=MAX_CHANNELS)
         for name in ("square_probability", "channel_probability"):
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                raise FamilyConfigError("%s.%s must be in [0, 1]" % (family, name))
+            check_probability(family, name, getattr(self, name))
+        if not 0.0 <= self.channel_density <= MAX_DENSITY:
+            raise FamilyConfigError("%s.channel_density must be in [0, %g] pillars per m^2, got %s"
+                                    % (family, MAX_DENSITY, self.channel_density))
         if self.channel_probability > 0.0:
             check_passable(family, "channel_width_range", self.channel_width_range[0], robot_radius,
                            self.resolution)

@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 
 from ..config import SimConfig
-from ..geometry import inflate
+from ..geometry import coarsen_any, inflate
 from ..occupancy import FREE, OCCUPIED, OccupancyGrid
 from ..scenario import Region, Scenario
 from ..shortest_path import distance_field
@@ -79,10 +79,7 @@ def route_length(grid: OccupancyGrid, start: Sequence[float], goal: Sequence[flo
     straight = math.hypot(goal[0] - start[0], goal[1] - start[1])
     free = ~inflate(grid.blocked, robot_radius / grid.resolution)
     factor = max(1, int(math.ceil(max(free.shape) / ROUTE_GRID_SIDE)))
-    rows, cols = -(-free.shape[0] // factor) * factor, -(-free.shape[1] // factor) * factor
-    padded = np.zeros((rows, cols), dtype=bool)
-    padded[:free.shape[0], :free.shape[1]] = free
-    coarse = padded.reshape(rows // factor, factor, cols // factor, factor).any(axis=(1, 3))
+    coarse = coarsen_any(free, factor, keep_edges=True)
     cell = grid.resolution * factor
 
     def cell_of(point: Sequence[float]) -> Tuple[int, int]:
