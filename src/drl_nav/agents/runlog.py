@@ -12,6 +12,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, TextIO
 
 import yaml
 
+from ..env.curriculum import STAGE_COLUMN
 from .tensorboard_log import mirror_rows
 
 WALL_TIME_COLUMNS = ("env_steps_per_s", "updates_per_s", "wall_time_s")
@@ -67,9 +68,11 @@ def write_log_csv(rows: Sequence[Mapping[str, Any]], path: str) -> None:
 
 
 def log_columns(rows: Sequence[Mapping[str, Any]]) -> Sequence[str]:
-    """:data:`LOG_COLUMNS`, then a ``success_<family>`` column per world family that any row names (sorted)."""
+    """:data:`LOG_COLUMNS`, then ``curriculum_stage`` in a run with a curriculum (:mod:`drl_nav.env.curriculum`),
+    then a ``success_<family>`` column per world family that any row names (sorted)."""
     families = sorted({k for row in rows for k in row if k.startswith(FAMILY_PREFIX) and k not in LOG_COLUMNS})
-    return tuple(LOG_COLUMNS) + tuple(families)
+    stage = (STAGE_COLUMN,) if any(STAGE_COLUMN in row for row in rows) else ()
+    return tuple(LOG_COLUMNS) + stage + tuple(families)
 
 
 def read_log_csv(path: str) -> list:

@@ -38,6 +38,7 @@ from drl_nav.agents.replay import SequenceReplayBuffer
 from drl_nav.agents.runlog import ProgressBar
 from drl_nav.agents.td3 import TD3
 from drl_nav.config import UserError
+from drl_nav.env.curriculum import STAGE_COLUMN, next_stage
 from drl_nav.env.shaping import ProgressShaping
 
 STORAGE_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
@@ -69,6 +70,10 @@ class Trainer:
         self.run_dir = run_dir
         self.make_env = make_env
         self.env = make_env()
+        mix = getattr(self.env, "mix", None)
+        self.curriculum = getattr(mix, "curriculum", None)
+        """The world mix's curriculum (:mod:`drl_nav.env.curriculum`), or None."""
+        self._mix_env = self.env  # the curriculum's stage is set on the world mix, below any reward wrapper
         env_config = getattr(self.env, "config", None)
         self.core = LearningCore(agent_config, trainer_config, run_dir, state_dim, action_dim, extra_config,
                                  n_sectors=getattr(env_config, "n_sectors", state_dim - 4),
@@ -110,6 +115,7 @@ class Trainer:
     def _run(self, resume: bool) -> TrainResult:
         core = self.core
         core.prepare(resume)
+        self._curriculum_step()
         bar = ProgressBar(self.config.epochs * self.config.steps_per_epoch, enabled=self.config.progress)
         worker = None
         try:
@@ -125,6 +131,7 @@ class Trainer:
             while core.epoch < self.config.epochs:
                 self._train_epoch(bar)
                 snapshot = core.end_epoch_training()
+                self._curriculum_step(snapshot.row)
                 if worker is None:
                     self._evaluate(snapshot, bar)
                     continue
@@ -160,6 +167,21 @@ class Trainer:
             else:
                 obs = next_obs
             bar.update(core.epoch + 1, self.config.epochs, core.env_steps, core.recent_success, last_r)
+
+    def _curriculum_step(self, finished_row: Optional[Dict[str, Any]] = None) -> None:
+        """Record the stage ``finished_row``'s epoch trained in, and set the stage of the next epoch from every
+        epoch's stage and training success so far (the rows of last.pt, for a resumed run)."""
+        if self.curriculum is None:
+            return
+        if finished_row is not None:
+            finished_row[STAGE_COLUMN] = self._mix_env.stage
+        rows = list(self.core.rows)
+        if self.core.pending is not None and self.core.pending.row is not finished_row:
+            rows.append(self.core.pending.row)
+        if finished_row is not None:
+            rows.append(finished_row)
+        history = [(row[STAGE_COLUMN], row.get("train_success_rate")) for row in rows if STAGE_COLUMN in row]
+        self._mix_env.set_stage(next_stage(history, self.curriculum))
 
     def _evaluate(self, snapshot, bar: ProgressBar) -> None:
         """Play the epoch's evaluation here, on the learner as it stands (the snapshot's weights)."""

@@ -8,6 +8,9 @@ drawn again, so the agent only ever meets solvable episodes.  Every family's ran
 robot when the mix is built, so an impossible range stops training before its first episode.  The agent's
 input is still the paper's 24-value state; no map reaches it.
 
+A ``curriculum:`` in the section trains on easier mixes first (:mod:`drl_nav.env.curriculum`); a
+WorldMixEnv plays the full mix unless :meth:`WorldMixEnv.set_stage` picks a stage.
+
 Seeding: the mix owns one ``numpy.random.Generator``.  ``reset(seed)`` reseeds it, so the seed alone fixes the
 world and the episode; ``reset()`` continues its stream.  Every step's info carries ``world_family`` and
 ``world`` (the world's name).
@@ -33,11 +36,12 @@ from ..sim.families import (
 )
 from .action import ACTION_SIZE
 from .config import EnvConfig
+from .curriculum import CURRICULUM_KEYS, STAGE_KEYS, CurriculumConfig
 from .nav_env import NavEnv
 from .overrides import apply_overrides
 from .state import state_size
 
-MIX_KEYS = ("families", "paths", "paths_weight", "episodes_per_world")
+MIX_KEYS = ("families", "paths", "paths_weight", "episodes_per_world", "curriculum")
 """Keys of a recipe's ``worlds:`` section."""
 MAX_WORLD_DRAWS = 50
 """Worlds drawn for one reset before giving up (each rejected one had no solvable episode)."""
@@ -70,6 +74,8 @@ class WorldMixConfig:
     """Weight of all the ``paths`` worlds together, against the families' weights."""
     episodes_per_world: int = 1
     """Episodes played in a world before the next is drawn (1: a new world every episode)."""
+    curriculum: Optional[CurriculumConfig] = None
+    """Easier mixes to train on first (:mod:`drl_nav.env.curriculum`); ``None``: the full mix throughout."""
 
     def __post_init__(self) -> None:
         if isinstance(self.episodes_per_world, bool) or not isinstance(self.episodes_per_world, int):
@@ -91,6 +97,8 @@ class WorldMixConfig:
         for a robot of ``robot_radius`` m (a door narrower than it...), whatever its weight."""
         for share in self.families:
             (share.config or family_config(share.name)).validate(share.name, robot_radius)
+        for stage in self.curriculum.stages if self.curriculum else ():
+            stage.validate(robot_radius)
 
     @classmethod
     def from_yaml(cls, section: Optional[Mapping[str, Any]], source: str = "worlds") -> WorldMixConfig:
@@ -120,14 +128,77 @@ class WorldMixConfig:
             kwargs["paths_weight"] = _weight("%s.paths_weight" % source, section["paths_weight"])
         if "episodes_per_world" in section:
             kwargs["episodes_per_world"] = section["episodes_per_world"]
+        if section.get("curriculum") is not None:
+            kwargs["curriculum"] = _curriculum_from_yaml(section, source)
         return cls(**kwargs)
 
     def to_dict(self) -> Dict[str, Any]:
         """The YAML view (a run's ``config.yaml``), from which :meth:`from_yaml` rebuilds the same config."""
-        return {"families": {f.name: dict(weight=f.weight, **config_to_dict(f.config or family_config(f.name)))
-                             for f in self.families},
-                "paths": list(self.paths), "paths_weight": self.paths_weight,
-                "episodes_per_world": self.episodes_per_world}
+        out: Dict[str, Any] = {
+            "families": {f.name: dict(weight=f.weight, **config_to_dict(f.config or family_config(f.name)))
+                         for f in self.families},
+            "paths": list(self.paths), "paths_weight": self.paths_weight,
+            "episodes_per_world": self.episodes_per_world}
+        if self.curriculum is not None:  # absent otherwise, as in the configs of runs before curricula
+            out["curriculum"] = {
+                "advance_at": self.curriculum.advance_at, "patience": self.curriculum.patience,
+                "stages": [{"families": stage.to_dict()["families"], "paths_weight": stage.paths_weight}
+                           for stage in self.curriculum.stages]}
+        return out
+
+    def stage(self, index: int) -> WorldMixConfig:
+        """The mix of curriculum stage ``index`` (the full mix at or after the last stage, or without one)."""
+        if self.curriculum is None or index >= self.curriculum.final_stage:
+            return self
+        return self.curriculum.stages[index]
+
+
+def _curriculum_from_yaml(section: Mapping[str, Any], source: str) -> CurriculumConfig:
+    """``section['curriculum']`` with each stage's families laid over ``section['families']``."""
+    values = section["curriculum"]
+    where = "%s.curriculum" % source
+    if not isinstance(values, Mapping):
+        raise ConfigError("%s must be a mapping with %s, got %r" % (where, ", ".join(CURRICULUM_KEYS), values))
+    for key in values:
+        if key not in CURRICULUM_KEYS:
+            raise ConfigError("%s: unknown key '%s'%s; valid keys: %s"
+                              % (where, key, suggest_key(key, list(CURRICULUM_KEYS)), ", ".join(CURRICULUM_KEYS)))
+    stages = values.get("stages")
+    if not isinstance(stages, (list, tuple)) or not stages:
+        raise ConfigError("%s.stages must list at least one stage (a mapping with families:), got %r"
+                          % (where, stages))
+    base = section.get("families")
+    base = {name: {} for name in family_names()} if base is None else dict(base)
+    mixes = []
+    for i, stage in enumerate(stages):
+        name = "%s.stages[%d]" % (where, i)
+        if not isinstance(stage, Mapping):
+            raise ConfigError("%s must be a mapping with %s, got %r" % (name, " and/or ".join(STAGE_KEYS), stage))
+        for key in stage:
+            if key not in STAGE_KEYS:
+                raise ConfigError("%s: unknown key '%s'%s; a stage changes only %s"
+                                  % (name, key, suggest_key(key, list(STAGE_KEYS)), " and ".join(STAGE_KEYS)))
+        changes = stage.get("families") or {}
+        if not isinstance(changes, Mapping):
+            raise ConfigError("%s.families must map a family of %s.families to its changed values, got %r"
+                              % (name, source, changes))
+        families = {family: dict(v or {}) for family, v in base.items()}
+        for family, v in changes.items():
+            if family not in families:
+                raise ConfigError("%s.families: '%s' is not in %s.families (%s); a stage changes the mix's own "
+                                  "families" % (name, family, source, ", ".join(families)))
+            if not isinstance(v, Mapping):
+                raise ConfigError("%s.families.%s must be a mapping of values, got %r" % (name, family, v))
+            families[family].update(v)
+        mix = {key: section[key] for key in ("paths", "paths_weight", "episodes_per_world") if key in section}
+        mix["families"] = families
+        if "paths_weight" in stage:
+            mix["paths_weight"] = stage["paths_weight"]
+            if mix["paths_weight"] == 0:  # a stage without the files (the files stay loaded for later stages)
+                mix.pop("paths", None)
+        mixes.append(WorldMixConfig.from_yaml(mix, name))
+    kwargs = {key: values[key] for key in ("advance_at", "patience") if key in values}
+    return CurriculumConfig(stages=tuple(mixes), **kwargs)
 
 
 def _weight(name: str, value: Any) -> float:
@@ -173,16 +244,19 @@ class WorldMixEnv:
         self.mix.validate(self.sim_config.robot.radius)
         self.rng = np.random.default_rng(seed)
         self._files = world_files(self.mix.paths)
-        clash = sorted({group for group, _ in self._files} & {f.name for f in self.mix.families if f.weight > 0})
+        stages = [self.mix] + list(self.mix.curriculum.stages if self.mix.curriculum else ())
+        drawn = {f.name for stage in stages for f in stage.families if f.weight > 0}
+        clash = sorted({group for group, _ in self._files} & drawn)
         if clash:
             raise ConfigError("worlds.paths: '%s' is named like a family of the mix, so log.csv would count its "
                               "episodes in that family's success column; rename the folder or world"
                               % "', '".join(clash))
         self._file_envs: Dict[str, NavEnv] = {}
-        weights = [f.weight for f in self.mix.families]
-        if self._files:
-            weights += [self.mix.paths_weight / len(self._files)] * len(self._files)
-        self._probabilities = np.asarray(weights, dtype=np.float64) / float(np.sum(weights))
+        self.stage = self.mix.curriculum.final_stage if self.mix.curriculum else 0
+        """Curriculum stage whose mix is drawn from (the full mix unless :meth:`set_stage` says otherwise)."""
+        self.active = self.mix
+        """The mix of that stage."""
+        self._probabilities = self._draw_probabilities(self.active)
         self._env: NavEnv = None  # type: ignore[assignment]
         self._left = 0
         self.world_family: Optional[str] = None
@@ -196,6 +270,20 @@ class WorldMixEnv:
         else:
             raise ResetError("world mix: %d draws in a row gave no world; check the families' ranges"
                              % MAX_WORLD_DRAWS)
+
+    def set_stage(self, index: int) -> None:
+        """Draw the next worlds from curriculum stage ``index`` (:meth:`WorldMixConfig.stage`); the current world
+        plays its remaining episodes first unless the next reset is seeded."""
+        self.stage, self.active = int(index), self.mix.stage(int(index))
+        self._probabilities = self._draw_probabilities(self.active)
+
+    def _draw_probabilities(self, mix: WorldMixConfig) -> np.ndarray:
+        """Probability of each family of ``mix``, then of each world file (their shares of ``paths_weight``)."""
+        weights = [f.weight for f in mix.families]
+        if self._files:
+            share = mix.paths_weight if mix.paths else 0.0
+            weights += [share / len(self._files)] * len(self._files)
+        return np.asarray(weights, dtype=np.float64) / float(np.sum(weights))
 
     @classmethod
     def from_recipe(cls, section: Optional[Mapping[str, Any]], seed: Optional[int] = 0, config: EnvConfig = None,
@@ -236,7 +324,7 @@ class WorldMixEnv:
         """Draw the next world; False (the current world kept) when its seed gave no acceptable world."""
         index = int(self.rng.choice(len(self._probabilities), p=self._probabilities))
         self.worlds_drawn += 1
-        families = self.mix.families
+        families = self.active.families
         if index < len(families):
             share = families[index]
             seed = int(self.rng.integers(TRAINING_SEEDS.start, TRAINING_SEEDS.stop))
