@@ -104,10 +104,7 @@ class WorldMixConfig:
     def from_yaml(cls, section: Optional[Mapping[str, Any]], source: str = "worlds") -> WorldMixConfig:
         """Build from a ``worlds:`` mapping; ``families`` maps a family name to ``{weight, <its ranges>}``."""
         section = dict(section or {})
-        for key in section:
-            if key not in MIX_KEYS:
-                raise ConfigError("%s: unknown key '%s'%s; valid keys: %s"
-                                  % (source, key, suggest_key(key, list(MIX_KEYS)), ", ".join(MIX_KEYS)))
+        check_keys(source, section, MIX_KEYS)
         kwargs: Dict[str, Any] = {}
         if section.get("families") is not None:
             families = section["families"]
@@ -157,12 +154,7 @@ def _curriculum_from_yaml(section: Mapping[str, Any], source: str) -> Curriculum
     """``section['curriculum']`` with each stage's families laid over ``section['families']``."""
     values = section["curriculum"]
     where = "%s.curriculum" % source
-    if not isinstance(values, Mapping):
-        raise ConfigError("%s must be a mapping with %s, got %r" % (where, ", ".join(CURRICULUM_KEYS), values))
-    for key in values:
-        if key not in CURRICULUM_KEYS:
-            raise ConfigError("%s: unknown key '%s'%s; valid keys: %s"
-                              % (where, key, suggest_key(key, list(CURRICULUM_KEYS)), ", ".join(CURRICULUM_KEYS)))
+    check_keys(where, values, CURRICULUM_KEYS)
     stages = values.get("stages")
     if not isinstance(stages, (list, tuple)) or not stages:
         raise ConfigError("%s.stages must list at least one stage (a mapping with families:), got %r"
@@ -172,12 +164,7 @@ def _curriculum_from_yaml(section: Mapping[str, Any], source: str) -> Curriculum
     mixes = []
     for i, stage in enumerate(stages):
         name = "%s.stages[%d]" % (where, i)
-        if not isinstance(stage, Mapping):
-            raise ConfigError("%s must be a mapping with %s, got %r" % (name, " and/or ".join(STAGE_KEYS), stage))
-        for key in stage:
-            if key not in STAGE_KEYS:
-                raise ConfigError("%s: unknown key '%s'%s; a stage changes only %s"
-                                  % (name, key, suggest_key(key, list(STAGE_KEYS)), " and ".join(STAGE_KEYS)))
+        check_keys(name, stage, STAGE_KEYS)
         changes = stage.get("families") or {}
         if not isinstance(changes, Mapping):
             raise ConfigError("%s.families must map a family of %s.families to its changed values, got %r"
@@ -199,6 +186,16 @@ def _curriculum_from_yaml(section: Mapping[str, Any], source: str) -> Curriculum
         mixes.append(WorldMixConfig.from_yaml(mix, name))
     kwargs = {key: values[key] for key in ("advance_at", "patience") if key in values}
     return CurriculumConfig(stages=tuple(mixes), **kwargs)
+
+
+def check_keys(where: str, values: Any, keys: Tuple[str, ...]) -> None:
+    """Raise :class:`ConfigError` unless ``values`` is a mapping whose keys are all in ``keys``."""
+    if not isinstance(values, Mapping):
+        raise ConfigError("%s must be a mapping with keys among %s, got %r" % (where, ", ".join(keys), values))
+    for key in values:
+        if key not in keys:
+            raise ConfigError("%s: unknown key '%s'%s; valid keys: %s"
+                              % (where, key, suggest_key(key, list(keys)), ", ".join(keys)))
 
 
 def _weight(name: str, value: Any) -> float:
