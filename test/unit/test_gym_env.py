@@ -29,6 +29,35 @@ def test_passes_the_gymnasium_env_checker():
     from gymnasium.utils.env_checker import check_env
 
     check_env(gymnasium.make(ENV_ID, world="test1").unwrapped, skip_render_check=True)
+    check_env(gymnasium.make(ENV_ID, world="test4", render_mode="rgb_array").unwrapped)  # its render check too
+
+
+def test_rgb_array_frames_show_the_robot_moving_and_the_movers_and_change_no_numbers():
+    from drl_nav.sim.render import ROBOT_COLOUR, mover_colour
+
+    def play(render_mode):
+        env = gymnasium.make(ENV_ID, world="test4", render_mode=render_mode, noise_std=0.02)
+        obs, _ = env.reset(seed=3)
+        frames, states = [env.render()], [obs]
+        for _ in range(8):
+            obs, *_ = env.step(np.array([1.0, 0.3], dtype=np.float32))
+            frames.append(env.render())
+            states.append(obs)
+        return frames, np.array(states)
+
+    frames, states = play("rgb_array")
+    plain_frames, plain_states = play(None)
+    assert np.array_equal(states, plain_states) and plain_frames == [None] * 9  # rendering draws no noise
+    first = frames[0]
+    assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3
+    for colour in (mover_colour("disc"), ROBOT_COLOUR):  # BGR constants, the frame is RGB
+        assert np.all(first == colour[::-1], axis=2).any()
+    assert not np.array_equal(frames[0], frames[-1])
+    assert gymnasium.make(ENV_ID, world="test4").metadata["render_fps"] == 10.0
+    with pytest.raises(ValueError, match="renders only rgb_array"):  # (gymnasium.make wraps "human" itself)
+        GymNavEnv(world="test1", render_mode="ansi")
+    with pytest.raises(RuntimeError, match="before the first reset"):
+        GymNavEnv(world="test1", render_mode="rgb_array").render()  # (gymnasium.make enforces it too)
 
 
 def run_python(code: str) -> str:
@@ -94,6 +123,9 @@ def test_the_mix_env_draws_a_new_world_per_episode_and_replays_a_seed():
     assert isinstance(env, GymWorldMixEnv) and env.observation_space == gymnasium.spaces.Box(0.0, 1.0, (24,),
                                                                                           np.float32)
     check_env(env, skip_render_check=True)
+    frame = gymnasium.make(MIX_ENV_ID, render_mode="rgb_array")
+    frame.reset(seed=1)
+    assert frame.render().ndim == 3
 
     def episodes(seed, count=12):
         first = env.reset(seed=seed)

@@ -103,6 +103,21 @@ def test_fixed_worlds_have_no_box_colour():
     assert count(map_area(render_world(sim), layout), render.BOX_COLOUR) == 0
 
 
+def test_movers_are_drawn_where_they_are_in_their_shapes_colour():
+    sim = make_sim("test4")
+    layout = layout_for(*sim.world.grid.size_m)
+    image = render_world(sim)
+    height_m = sim.world.grid.size_m[1]
+    for mover in sim.movers.states():  # a point inside it, behind its centre (the arrow starts there)
+        speed = max(np.hypot(mover.vx, mover.vy), 1e-9)
+        back = 0.25 * min(mover.sx, mover.sy)
+        row, col = pixel_of(layout, mover.x - back * mover.vx / speed, mover.y - back * mover.vy / speed, height_m)
+        assert tuple(image[row, col]) == render.mover_colour(mover.shape)
+    static = make_sim("test1")
+    for shape in ("disc", "box"):
+        assert count(map_area(render_world(static), layout), render.mover_colour(shape)) == 0
+
+
 def test_save_world_png_writes_the_picture(tmp_path):
     out = tmp_path / "world.png"
     assert save_world_png("test1", str(out), seed=4) == str(out)

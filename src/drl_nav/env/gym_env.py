@@ -18,11 +18,16 @@ Spaces: observations are ``Box(0, 1, (24,), float32)`` (the paper's state, see
 omega in [-omega_max, omega_max] rad/s (see :func:`drl_nav.env.action_to_velocity`).  Episodes end
 as NavEnv's do: ``terminated`` on goal or collision, ``truncated`` at the world's step limit (no
 TimeLimit wrapper is added).
+
+Rendering: ``render_mode="rgb_array"`` makes ``render()`` return the current step as an RGB ``uint8`` image
+(:func:`drl_nav.sim.render.render_world`: the map, this episode's boxes and movers, start, goal, the robot, the
+latest laser scan and the path driven so far), e.g. for ``gymnasium.wrappers.RecordVideo``; ``render_fps`` is
+one frame per control period.  Rendering draws no random numbers: a rendered episode is the same episode.
 """
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Mapping, Optional, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import gymnasium
 import numpy as np
@@ -37,6 +42,8 @@ ENV_ID = "drl_nav/Nav-v0"
 """The Gymnasium id of :class:`GymNavEnv`."""
 MIX_ENV_ID = "drl_nav/NavMix-v0"
 """The Gymnasium id of :class:`GymWorldMixEnv`."""
+RENDER_MODES = ("rgb_array",)
+"""The render modes of both environments."""
 DEFAULT_MIX_RECIPE = "generalist"
 """The shipped recipe (``config/<name>.yaml``) whose ``worlds:`` section ``drl_nav/NavMix-v0`` draws from."""
 
@@ -44,27 +51,54 @@ DEFAULT_MIX_RECIPE = "generalist"
 class _CoreEnv(gymnasium.Env):
     """Gymnasium's interface over a NavEnv-like core (``reset(seed)``, ``step(action)``, the spaces' sizes)."""
 
-    metadata: Dict[str, Any] = {"render_modes": []}
+    metadata: Dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 10}
 
-    def __init__(self, core: Union[NavEnv, WorldMixEnv]) -> None:
+    def __init__(self, core: Union[NavEnv, WorldMixEnv], render_mode: Optional[str]) -> None:
         self._core = core
+        self.render_mode = render_mode
+        self.metadata = dict(self.metadata, render_fps=1.0 / core.simulator.config.control_period)
         self.observation_space = spaces.Box(0.0, 1.0, shape=(core.observation_size,), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(core.action_size,), dtype=np.float32)
+        self._scan = None
+        self._path: List[Tuple[float, float]] = []
 
     def reset(self, *, seed: Optional[int] = None,
               options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
         super().reset(seed=seed)
         observation, info = self._core.reset(seed)
+        self._path = []
+        self._remember(info)
         return observation, _plain_info(info)
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         observation, reward, terminated, truncated, info = self._core.step(action)
+        self._remember(info)
         return observation, float(reward), bool(terminated), bool(truncated), _plain_info(info)
 
+    def render(self) -> Optional[np.ndarray]:
+        """The current step as an RGB image (``render_mode="rgb_array"``; None without a render mode)."""
+        if self.render_mode is None:
+            return None
+        if not self._path:
+            raise RuntimeError("render() before the first reset(): there is no episode to draw yet")
+        from ..sim.render import render_world
 
-def _refuse_render_mode(env_id: str, render_mode: Optional[str]) -> None:
-    if render_mode is not None:
-        raise ValueError("%s has no render modes (got render_mode=%r)" % (env_id, render_mode))
+        image = render_world(self._core.simulator, scan=self._scan, path=self._path,
+                             goal_tolerance=self._core.config.goal_tolerance)
+        return np.ascontiguousarray(image[:, :, ::-1])  # OpenCV's BGR -> RGB
+
+    def _remember(self, info: Mapping[str, Any]) -> None:
+        """The scan and pose of the step just taken, for render()."""
+        if self.render_mode is None:
+            return
+        self._scan = info.get("scan")
+        pose = info["pose"]
+        self._path.append((float(pose.x), float(pose.y)))
+
+
+def _check_render_mode(env_id: str, render_mode: Optional[str]) -> None:
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError("%s renders only %s (got render_mode=%r)" % (env_id, ", ".join(RENDER_MODES), render_mode))
 
 
 class GymNavEnv(_CoreEnv):
@@ -81,9 +115,9 @@ class GymNavEnv(_CoreEnv):
     def __init__(self, world: str = "train", config: Optional[EnvConfig] = None,
                  sim_config: Optional[SimConfig] = None, render_mode: Optional[str] = None,
                  **overrides: Any) -> None:
-        _refuse_render_mode(ENV_ID, render_mode)
+        _check_render_mode(ENV_ID, render_mode)
         self.nav = NavEnv.from_world(world, seed=None, config=config, sim_config=sim_config, **overrides)
-        super().__init__(self.nav)
+        super().__init__(self.nav, render_mode)
 
 
 class GymWorldMixEnv(_CoreEnv):
@@ -100,10 +134,10 @@ class GymWorldMixEnv(_CoreEnv):
     def __init__(self, worlds: Union[None, str, Mapping[str, Any]] = None, config: Optional[EnvConfig] = None,
                  sim_config: Optional[SimConfig] = None, render_mode: Optional[str] = None,
                  **overrides: Any) -> None:
-        _refuse_render_mode(MIX_ENV_ID, render_mode)
+        _check_render_mode(MIX_ENV_ID, render_mode)
         self.mix = WorldMixEnv.from_recipe(_worlds_section(worlds), seed=None, config=config, sim_config=sim_config,
                                            **overrides)
-        super().__init__(self.mix)
+        super().__init__(self.mix, render_mode)
 
 
 def _worlds_section(worlds: Union[None, str, Mapping[str, Any]]) -> Mapping[str, Any]:

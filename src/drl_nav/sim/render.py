@@ -1,4 +1,4 @@
-"""Pictures of a simulator's world: map, boxes, start, goal, robot, laser scan, a path.
+"""Pictures of a simulator's world: map, boxes, movers, start, goal, robot, laser scan, a path.
 
 OpenCV only (no matplotlib, no ROS).  Images are BGR ``uint8`` arrays with +y
 up: the map's row 0 (lowest y) is drawn at the bottom.  Layout of the canvas,
@@ -17,6 +17,7 @@ import numpy as np
 
 from ..config import ConfigError
 from .config import SimConfig
+from .movers import DISPLAY_RGBA, MoverState
 from .occupancy import UNKNOWN
 from .simulator import Simulator
 from .types import Scan
@@ -47,7 +48,7 @@ LEGEND_WIDTH_PX = 170
 """Width of the legend panel, px."""
 LEGEND_ROW_PX = 22
 """Height of one legend entry, px."""
-LEGEND_ENTRIES = 8
+LEGEND_ENTRIES = 10
 """Rows the legend always reserves (so the canvas size does not depend on what is drawn)."""
 MAP_SIDE_PX = 800
 """Longer side of the map in px when no ``scale`` is given."""
@@ -137,6 +138,8 @@ def render_world(
     canvas = _Canvas(image, layout, (grid.origin[0], grid.origin[1]), height_m)
 
     _draw_map(canvas, sim)
+    if sim.movers is not None:
+        _draw_movers(canvas, sim.movers.states())
     episode = sim.episode
     if path is not None and len(path) >= 2:
         canvas.polyline(path, PATH_COLOUR, 2)
@@ -214,6 +217,30 @@ def _draw_map(canvas: _Canvas, sim: Simulator) -> None:
         region[big] = colour
     cv2.rectangle(canvas.image, (left - 1, top - 1), (left + layout.map_width, top + layout.map_height),
                   TEXT_COLOUR, 1)
+
+
+def mover_colour(shape: str) -> Tuple[int, int, int]:
+    """BGR colour of a mover shape (:data:`drl_nav.sim.movers.DISPLAY_RGBA`)."""
+    r, g, b = DISPLAY_RGBA[shape][:3]
+    return int(round(255 * b)), int(round(255 * g)), int(round(255 * r))
+
+
+def _draw_movers(canvas: _Canvas, movers: Sequence[MoverState]) -> None:
+    """Each mover filled in its shape's colour, with an arrow of where it moves in the next second."""
+    for mover in movers:
+        colour = mover_colour(mover.shape)
+        if mover.shape == "disc":
+            canvas.circle(mover.x, mover.y, mover.sx / 2.0, colour, -1)
+        else:
+            hx, hy = mover.sx / 2.0, mover.sy / 2.0
+            corners = np.array([canvas.px(mover.x + dx, mover.y + dy)
+                                for dx, dy in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))])
+            cv2.fillPoly(canvas.image, [np.round(corners * (1 << _SHIFT)).astype(np.int32)], colour,
+                         cv2.LINE_AA, _SHIFT)
+        if mover.vx or mover.vy:
+            tip = canvas.fixed(mover.x + mover.vx, mover.y + mover.vy)
+            cv2.arrowedLine(canvas.image, canvas.fixed(mover.x, mover.y), tip, TEXT_COLOUR, 1, cv2.LINE_AA,
+                            _SHIFT, 0.25)
 
 
 def _draw_scan(canvas: _Canvas, sim: Simulator, scan: Scan) -> None:
@@ -295,6 +322,8 @@ def _draw_legend(image: np.ndarray, layout: Layout, goal_tolerance: float) -> No
     entries = (
         ("wall", "fill", WALL_COLOUR),
         ("random box", "fill", BOX_COLOUR),
+        ("moving disc (1 s arrow)", "disc_fill", mover_colour("disc")),
+        ("moving box", "fill", mover_colour("box")),
         ("start", "ring", START_COLOUR),
         ("goal (%.2g m ring)" % goal_tolerance, "disc", GOAL_COLOUR),
         ("robot", "ring", ROBOT_COLOUR),
@@ -307,6 +336,8 @@ def _draw_legend(image: np.ndarray, layout: Layout, goal_tolerance: float) -> No
         cx = left + 10
         if kind == "fill":
             cv2.rectangle(image, (cx - 7, cy - 7), (cx + 7, cy + 7), colour, -1)
+        elif kind == "disc_fill":
+            cv2.circle(image, (cx, cy), 7, colour, -1, cv2.LINE_AA)
         elif kind == "ring":
             cv2.circle(image, (cx, cy), 7, colour, 2, cv2.LINE_AA)
         elif kind == "disc":

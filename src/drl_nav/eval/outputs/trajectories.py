@@ -16,7 +16,6 @@ import numpy as np
 
 from ...sim import render
 from ...sim.geometry import rasterise_boxes
-from ...sim.movers import DISPLAY_RGBA
 from ...sim.occupancy import UNKNOWN
 from ...sim.world import World
 from ..episodes.records import EpisodeRecord
@@ -190,12 +189,12 @@ class MapFigure:
         canvas, self.image = self.image, overlay
         shapes = set()
         for k, mover in enumerate(record.movers):
-            colour = _rgba_to_bgr(DISPLAY_RGBA[mover.shape])
+            colour = render.mover_colour(mover.shape)
             self.path(tracks[:, k, 0], tracks[:, k, 1], colour, 3)
             shapes.add(mover.shape)
         self.image = cv2.addWeighted(overlay, MOVER_TRACK_OPACITY, canvas, 1.0 - MOVER_TRACK_OPACITY, 0.0)
         for k, mover in enumerate(record.movers):
-            colour = _rgba_to_bgr(DISPLAY_RGBA[mover.shape])
+            colour = render.mover_colour(mover.shape)
             x, y = tracks[-1, k]
             if mover.shape == "disc":
                 self.circle(x, y, mover.sx / 2.0, colour, 2)
@@ -205,7 +204,7 @@ class MapFigure:
                 for a, b in zip(corners, corners[1:] + corners[:1]):
                     self.line(a, b, colour, 2)
         for shape in sorted(shapes):
-            self.legend.append(("moving %s (track, end)" % shape, "line", _rgba_to_bgr(DISPLAY_RGBA[shape])))
+            self.legend.append(("moving %s (track, end)" % shape, "line", render.mover_colour(shape)))
 
     def episode_paths(self, styles: Sequence[PathStyle]) -> None:
         """Each episode's path in its colour, then its end marker (collision X, timeout square)."""
@@ -264,11 +263,6 @@ def round_values(low: float, high: float, step: float) -> List[float]:
     """The multiples of ``step`` in [low, high] (m): ticks and grid lines at round metres, whatever the origin."""
     first, last = int(math.ceil(low / step - 1e-9)), int(math.floor(high / step + 1e-9))
     return [round(k * step, 9) + 0.0 for k in range(first, last + 1)]
-
-
-def _rgba_to_bgr(rgba) -> Tuple[int, int, int]:
-    """(r, g, b, a) in [0, 1] -> OpenCV (b, g, r) in 0-255."""
-    return int(round(rgba[2] * 255)), int(round(rgba[1] * 255)), int(round(rgba[0] * 255))
 
 
 def episode_caption(record: EpisodeRecord) -> str:
