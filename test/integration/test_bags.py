@@ -54,6 +54,13 @@ def test_ros_rosbag_reads_every_bag(bags):
         assert ros["end"] > ros["start"]
 
 
+def test_rosbag_check_finds_nothing_to_migrate(bags):
+    """The definitions are ROS's own text (with its comments), as rosbag record writes them."""
+    for path in bags[:2]:
+        result = subprocess.run(["rosbag", "check", path], capture_output=True, text=True, timeout=120)
+        assert result.returncode == 0 and "does not need any migrations" in result.stdout, result.stdout[-2000:]
+
+
 def test_rosbag_play_delivers_every_topic_to_typed_subscribers(roscore, bags):
     bag = bags[0]
     expected = {topic: entry["count"] for topic, entry in read_bag_summary(bag)["topics"].items()}

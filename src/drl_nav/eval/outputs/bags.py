@@ -22,15 +22,18 @@ renamed to ``episode_XXX.bag`` once its episode has ended and the file is closed
 episode cut short (Ctrl-C, an error) deletes its ``.active`` file.  So a file named ``episode_XXX.bag``
 always holds one whole episode.
 
-The definitions are rosbags' text of each type, without the comments of ROS's ``.msg`` files: the
-md5sums are ROS's, which is what ``rosbag play``, rviz and ``rostopic`` go by, but ``rosbag check``,
-which compares the text, lists every type as a migration from and to the same md5sum (and exits 0).
+Each connection's definition is ROS's own text (``_full_text`` of the genpy message class, comments
+included, what ``rosbag record`` writes) where ROS's Python messages are importable and their md5sum is
+rosbags', so ``rosbag check`` finds nothing to migrate; without ROS it is rosbags' text of the type, which has
+no comments: the md5sums are the same (what ``rosbag play``, rviz and ``rostopic`` go by), but ``rosbag
+check``, comparing the text, then lists every type as a migration from and to the same md5sum (and exits 0).
 
 ``rosbags`` needs Python >= 3.10; it is imported only when a bag is written or read.
 """
 from __future__ import annotations
 
 import functools
+import importlib
 import math
 import os
 from dataclasses import dataclass
@@ -107,6 +110,26 @@ def ros1_typestore() -> Any:
             types.update(get_types_from_msg(handle.read(), msgtype))
     store.register(types)
     return store
+
+
+def message_definition(store: Any, msgtype: str) -> Tuple[str, str]:
+    """(definition, md5sum) of a connection of ``msgtype`` (rosbags' name, ``pkg/msg/Name``): ROS's text where
+    its genpy class is importable and agrees on the md5sum, else rosbags' (see the module docstring)."""
+    text, digest = store.generate_msgdef(msgtype)
+    ros = _genpy_definition(msgtype)
+    return ros if ros is not None and ros[1] == digest else (text, digest)
+
+
+@functools.lru_cache(maxsize=None)
+def _genpy_definition(msgtype: str) -> Optional[Tuple[str, str]]:
+    """``(_full_text, _md5sum)`` of ROS's Python message class for ``msgtype``, or None without it."""
+    package, _, name = msgtype.partition("/msg/")
+    try:
+        module = importlib.import_module(package + ".msg")
+        cls = getattr(module, name)
+        return str(cls._full_text), str(cls._md5sum)
+    except (ImportError, AttributeError):
+        return None
 
 
 def split_stamp(seconds: float) -> Tuple[int, int]:
@@ -262,7 +285,8 @@ class EpisodeBagWriter:
     def _write(self, topic: str, msgtype: str, message: Any, seconds: float, latching: bool = False) -> None:
         connection = self._connections.get(topic)
         if connection is None:
-            connection = self.writer.add_connection(topic, msgtype, typestore=self.store,
+            msgdef, md5sum = message_definition(self.store, msgtype)
+            connection = self.writer.add_connection(topic, msgtype, msgdef=msgdef, md5sum=md5sum,
                                                     callerid=self.config.callerid, latching=1 if latching else None)
             self._connections[topic] = connection
         stamp_ns = int(round(seconds * 1e9))
