@@ -54,6 +54,7 @@ catkin_install_python(
   nodes/gazebo_env
   nodes/agent_node
   nodes/bag_recorder
+  nodes/rviz_view
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 

@@ -40,7 +40,9 @@
   <!-- The P3-DX-like model for rviz's RobotModel display; all its links are frames the world node broadcasts. -->
   <param name="robot_description" textfile="$(find drl_nav)/urdf/p3dx.urdf"/>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drl_nav)/rviz/drl_nav.rviz">
+  <!-- rviz itself, its top-down view framed on this world (nodes/rviz_view writes a copy of the config). -->
+  <node if="$(arg rviz)" pkg="drl_nav" type="rviz_view" name="rviz"
+        args="--world $(arg world) --config $(find drl_nav)/rviz/drl_nav.rviz">
     <!-- The display config names the default robot's topics (r1/...); these follow robot:=. -->
     <remap from="r1/path" to="$(arg robot)/path"/>
     <remap from="r1/goal_marker" to="$(arg robot)/goal_marker"/>

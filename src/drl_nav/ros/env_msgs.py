@@ -12,6 +12,11 @@ from .conversions import point_msg, pose2d_msg, yaw_to_quaternion
 from .env_core import EpisodeResultData, NavStateData
 from .env_sync import NS_PER_S
 
+STATUS_HEIGHT_M = 0.4
+"""Height of the status text, m (rviz frames the view on the world: about 13 px high over 20 m, 25 px over 10 m)."""
+STATUS_OFFSET_M = 0.6
+"""How far north of the robot's centre the status text sits, m (beyond the footprint and the text's half height)."""
+
 
 def ros_time(stamp_ns: int) -> rospy.Time:
     return rospy.Time(stamp_ns // NS_PER_S, stamp_ns % NS_PER_S)
@@ -86,7 +91,8 @@ def path_msg(poses: Sequence, stamps: Sequence[int], frame_id: str) -> Path:
 
 
 def status_marker_msg(data: NavStateData, frame_id: str) -> Marker:
-    """Text above the robot: episode, step, measured v and omega, reward."""
+    """Text just north of the robot (clear of it in the top-down view): episode, step, measured v and omega,
+    reward."""
     marker = Marker()
     marker.header.stamp = ros_time(data.stamp)
     marker.header.frame_id = frame_id
@@ -95,10 +101,10 @@ def status_marker_msg(data: NavStateData, frame_id: str) -> Marker:
     marker.type = Marker.TEXT_VIEW_FACING
     marker.action = Marker.ADD
     marker.pose.position.x = data.pose.x
-    marker.pose.position.y = data.pose.y
+    marker.pose.position.y = data.pose.y + STATUS_OFFSET_M
     marker.pose.position.z = 0.6
     marker.pose.orientation.w = 1.0
-    marker.scale.z = 0.5  # m: readable in the 20 m overview
+    marker.scale.z = STATUS_HEIGHT_M
     marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
     marker.text = "ep %d step %d  v %.2f m/s  w %+.2f rad/s  r %+.2f  %s" % (
         data.episode, data.step, data.twist.v, data.twist.omega, data.reward, data.outcome)
