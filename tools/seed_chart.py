@@ -53,15 +53,15 @@ def main() -> None:
     for i, (agent, table) in enumerate(series):
         summary = table["summary"][agent]
         means = [100.0 * summary[c]["success_rate"][0] if c in summary else np.nan for c in columns]
-        sds = [100.0 * (summary[c]["success_rate"][1] or 0.0) if c in summary else 0.0 for c in columns]
+        sds = [100.0 * summary[c]["success_rate"][1] if c in summary and summary[c]["success_rate"][1] is not None
+               else np.nan for c in columns]  # no sd (one seed): no error bar
         seeds = max((summary[c]["success_rate"][2] for c in columns if c in summary), default=0)
         offset = (i - (len(series) - 1) / 2) * width
         colour = agent_colour(agent, i)
         # the bars of an sd over bimodal seeds (a world solved by some seeds, failed by others) stop at 0 and 100
-        errors = [[min(sd, m) if m == m else 0.0 for m, sd in zip(means, sds)],
-                  [min(sd, 100.0 - m) if m == m else 0.0 for m, sd in zip(means, sds)]]
+        errors = [[min(sd, m) for m, sd in zip(means, sds)], [min(sd, 100.0 - m) for m, sd in zip(means, sds)]]
         ax.bar(x + offset, means, width, yerr=errors, capsize=2, color=colour, alpha=0.85,
-               label="%s (%d seeds)" % (LABELS.get(agent, agent), seeds))
+               label="%s (%d seed%s)" % (LABELS.get(agent, agent), seeds, "" if seeds == 1 else "s"))
     ax.set_xticks(x)
     ax.set_xticklabels(columns)
     ax.set_ylim(0, 110)
