@@ -19,7 +19,6 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 ORDER = ("office", "corridors", "maze", "pillars", "open", "overall", "test1", "test2", "test3", "barn")
 """Column order (others follow, sorted)."""
-LABELS = {"td3": "TD3", "gru_td3": "GRU-TD3", "gru_attention_td3": "GRU-Attention TD3"}
 
 
 def columns_of(summaries: Sequence[dict]) -> List[str]:
@@ -39,6 +38,7 @@ def main() -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
+    from drl_nav.eval.episodes.policies import AGENT_LABELS
     from drl_nav.eval.outputs.colours import agent_colour
 
     tables = []
@@ -61,7 +61,7 @@ def main() -> None:
         # the bars of an sd over bimodal seeds (a world solved by some seeds, failed by others) stop at 0 and 100
         errors = [[min(sd, m) for m, sd in zip(means, sds)], [min(sd, 100.0 - m) for m, sd in zip(means, sds)]]
         ax.bar(x + offset, means, width, yerr=errors, capsize=2, color=colour, alpha=0.85,
-               label="%s (%d seed%s)" % (LABELS.get(agent, agent), seeds, "" if seeds == 1 else "s"))
+               label="%s (%d seed%s)" % (AGENT_LABELS.get(agent, agent), seeds, "" if seeds == 1 else "s"))
     ax.set_xticks(x)
     ax.set_xticklabels(columns)
     ax.set_ylim(0, 110)
