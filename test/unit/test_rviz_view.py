@@ -1,12 +1,19 @@
 """nodes/rviz_view: rviz's top-down view framed on the world being launched, every other argument passed on."""
 from __future__ import annotations
 
+import pytest
 import yaml
 
 from drl_nav.ros.rviz_view import framed_view, rviz_arguments
 from ros_fixtures import REPO_ROOT
 
 TEMPLATE = str(REPO_ROOT / "rviz" / "drl_nav.rviz")
+
+
+@pytest.fixture(autouse=True)
+def ros_home(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROS_HOME", str(tmp_path))
+    return tmp_path
 
 
 def view(path):
@@ -42,3 +49,13 @@ def test_remaps_and_other_arguments_pass_to_rviz_and_an_unreadable_world_keeps_t
     assert args == ["rviz", "-d", TEMPLATE, "-f", "odom", "r1/path:=r2/path", "__name:=rviz"]
     args = rviz_arguments(["--world", "no_such_world", "--config", TEMPLATE, "__name:=rviz"])
     assert args == ["rviz", "-d", TEMPLATE, "__name:=rviz"] and "keeping the default view" in capsys.readouterr().err
+
+
+def test_the_framed_copy_is_one_file_per_world_under_ros_home_rewritten_at_each_launch(ros_home):
+    first = rviz_arguments(["--world", "test4", "--config", TEMPLATE])[2]
+    again = rviz_arguments(["--world", "test4", "--config", TEMPLATE])[2]
+    other = rviz_arguments(["--world", "test2", "--config", TEMPLATE])[2]
+    folder = ros_home / "drl_nav" / "rviz"
+    assert first == again != other and first.startswith(str(folder))
+    assert sorted(p.name for p in folder.iterdir()) == sorted([first.split("/")[-1], other.split("/")[-1]])
+    assert view(again)["X"] == 5.0 and view(other)["X"] == 10.0

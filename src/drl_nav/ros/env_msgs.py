@@ -14,8 +14,9 @@ from .env_sync import NS_PER_S
 
 STATUS_HEIGHT_M = 0.4
 """Height of the status text, m (rviz frames the view on the world: about 13 px high over 20 m, 25 px over 10 m)."""
-STATUS_OFFSET_M = 0.6
-"""How far north of the robot's centre the status text sits, m (beyond the footprint and the text's half height)."""
+STATUS_OFFSET_M = 0.8
+"""How far north of the robot's centre the status text's centre sits, m (beyond the footprint and the two
+lines' half height)."""
 
 
 def ros_time(stamp_ns: int) -> rospy.Time:
@@ -91,8 +92,8 @@ def path_msg(poses: Sequence, stamps: Sequence[int], frame_id: str) -> Path:
 
 
 def status_marker_msg(data: NavStateData, frame_id: str) -> Marker:
-    """Text just north of the robot (clear of it in the top-down view): episode, step, measured v and omega,
-    reward."""
+    """Text just north of the robot (clear of it in the top-down view), two short lines (one long line was
+    wider than a 10 m map): episode, step and outcome; measured v and omega, reward."""
     marker = Marker()
     marker.header.stamp = ros_time(data.stamp)
     marker.header.frame_id = frame_id
@@ -106,6 +107,6 @@ def status_marker_msg(data: NavStateData, frame_id: str) -> Marker:
     marker.pose.orientation.w = 1.0
     marker.scale.z = STATUS_HEIGHT_M
     marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
-    marker.text = "ep %d step %d  v %.2f m/s  w %+.2f rad/s  r %+.2f  %s" % (
-        data.episode, data.step, data.twist.v, data.twist.omega, data.reward, data.outcome)
+    marker.text = "ep %d  step %d  %s\nv %.2f m/s  w %+.2f rad/s  r %+.2f" % (
+        data.episode, data.step, data.outcome, data.twist.v, data.twist.omega, data.reward)
     return marker

@@ -8,11 +8,14 @@ remaps, ``__name``, ``-f FRAME``) passed on::
 
     rviz_view --world test4 --config rviz/drl_nav.rviz [rviz arguments...]
 
-Without ``--world`` (a real robot) the config is used as it is.  No rospy: it only prepares rviz's arguments.
+The copy lives in ``$ROS_HOME/drl_nav/rviz/`` (``~/.ros`` without ``ROS_HOME``, as for ROS's logs), one file
+per world and template, rewritten at each launch.  Without ``--world`` (a real robot) the config is used as it
+is.  No rospy: it only prepares rviz's arguments.
 """
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import sys
 import tempfile
@@ -75,10 +78,23 @@ def framed_config(template: str, world: str) -> Optional[str]:
     except Exception as error:  # noqa: BLE001 - the view is a convenience; rviz must still open
         sys.stderr.write("rviz_view: keeping the default view (%s)\n" % error)
         return None
-    handle, path = tempfile.mkstemp(prefix="drl_nav_", suffix=".rviz")
+    path = framed_config_path(template, world)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    handle, partial = tempfile.mkstemp(prefix=".drl_nav_", suffix=".rviz", dir=os.path.dirname(path))
     with os.fdopen(handle, "w") as stream:
         yaml.safe_dump(framed_view(config, origin, size), stream, default_flow_style=False, sort_keys=False)
+    os.replace(partial, path)  # whole, even when two launches of one world write it at once
     return path
+
+
+def framed_config_path(template: str, world: str) -> str:
+    """Where the framed copy of ``template`` for ``world`` goes: one file per (world, template) pair under
+    ``$ROS_HOME/drl_nav/rviz``, so launches overwrite it instead of leaving a file each."""
+    ros_home = os.environ.get("ROS_HOME") or os.path.join(os.path.expanduser("~"), ".ros")
+    key = "%s\n%s" % (os.path.abspath(world) if os.path.exists(world) else world, os.path.abspath(template))
+    stem = os.path.splitext(os.path.basename(world))[0] or "world"
+    name = "%s_%s.rviz" % (stem, hashlib.sha1(key.encode("utf-8")).hexdigest()[:10])
+    return os.path.join(ros_home, "drl_nav", "rviz", name)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> None:
