@@ -210,3 +210,18 @@ def test_online_trainer_reads_turn_rates_at_the_env_omega_max(tmp_path):
         after[-1] = 1.0  # omega from 0 to omega_max
         rewards[omega_max] = trainer.training_reward(0.0, False, 1.0, 1.0, after, before)
     assert rewards[1.0] == pytest.approx(-1.0) and rewards[0.5] == pytest.approx(-0.5)
+
+
+def test_td3_training_does_not_depend_on_the_history_length(tmp_path):
+    """config/generalist_history32.yaml changes only history_length: TD3's runs equal the recipe's."""
+    runs = []
+    for length in (4, 32):
+        agent_config, trainer_config = configs(agent="td3", steps=400)
+        agent_config = AgentConfig(**dict(vars(agent_config), history_length=length))
+        trainer = Trainer(agent_config, trainer_config, make_env, str(tmp_path / str(length)))
+        trainer.run()
+        runs.append(trainer)
+    short, long = (run.replay.state_dict() for run in runs)
+    for key in ("obs", "action", "reward"):
+        np.testing.assert_array_equal(short[key], long[key])
+    np.testing.assert_array_equal(np.array(runs[0].epoch_updates), np.array(runs[1].epoch_updates))

@@ -10,7 +10,7 @@ from drl_nav.training import load_recipe
 
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
 RECIPES = ("fast.yaml", "movers.yaml", "generalist.yaml", "generalist_low_smoothing.yaml",
-           "generalist_every_step.yaml")
+           "generalist_every_step.yaml", "generalist_history32.yaml")
 """The recipes (``train --config``); the other files in config/ are node parameters."""
 AGENTS = ("td3", "gru_td3", "gru_attention_td3")
 
@@ -35,6 +35,7 @@ def _values(name):
 @pytest.mark.parametrize("candidate, changed", [
     ("generalist_low_smoothing.yaml", {"policy_noise": 0.05}),
     ("generalist_every_step.yaml", {"train_every": 1, "epochs": 50}),
+    ("generalist_history32.yaml", {"history_length": 32}),
 ])
 def test_ab_candidates_change_only_what_they_say(candidate, changed):
     base_agent, base_trainer, base_worlds = _values("generalist.yaml")
