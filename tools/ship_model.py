@@ -93,6 +93,8 @@ def main() -> None:
         "test1_success_20": success_rate(checkpoint, "test1", TEST1_SEED),
         "test1_success_seeds": "%d..%d" % (TEST1_SEED, TEST1_SEED + EPISODES - 1),
     }
+    if config.get("commits"):
+        manifest["commits"] = config["commits"]  # the commit of each resumed piece, from_epoch first
     manifest.update(warm_start_cost(config, args.models))
     manifest["cores"] = args.cores
     if args.note:

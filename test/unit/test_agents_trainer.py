@@ -225,3 +225,23 @@ def test_td3_training_does_not_depend_on_the_history_length(tmp_path):
     for key in ("obs", "action", "reward"):
         np.testing.assert_array_equal(short[key], long[key])
     np.testing.assert_array_equal(np.array(runs[0].epoch_updates), np.array(runs[1].epoch_updates))
+
+
+def test_config_yaml_lists_the_commit_of_each_piece_and_a_finished_run_resumed_keeps_it(tmp_path):
+    run_dir = str(tmp_path / "run")
+    extra = {"world": "train", "env": {}, "env_overrides": {}, "commit": "aaa"}
+
+    def commits():
+        with open(os.path.join(run_dir, "config.yaml")) as stream:
+            stored = yaml.safe_load(stream)
+        return stored["commit"], stored["commits"]
+
+    train(*configs("td3", epochs=1, steps=250), make_env, run_dir, extra_config=extra)
+    assert commits() == ("aaa", [{"from_epoch": 1, "commit": "aaa"}])
+    train(*configs("td3", epochs=2, steps=250), make_env, run_dir, resume=True, extra_config=dict(extra, commit="bbb"))
+    train(*configs("td3", epochs=3, steps=250), make_env, run_dir, resume=True, extra_config=dict(extra, commit="bbb"))
+    pieces = [{"from_epoch": 1, "commit": "aaa"}, {"from_epoch": 2, "commit": "bbb"}]
+    assert commits() == ("bbb", pieces)
+    # Resuming the finished run trains nothing, so its config.yaml still names the commits that trained it.
+    train(*configs("td3", epochs=3, steps=250), make_env, run_dir, resume=True, extra_config=dict(extra, commit="ccc"))
+    assert commits() == ("bbb", pieces)

@@ -45,7 +45,7 @@ from drl_nav.agents.cpu import available_cores
 from drl_nav.agents.policy import HistoryPolicy
 from drl_nav.agents.replay import SequenceReplayBuffer
 from drl_nav.agents.rollout import EvalResult, evaluate
-from drl_nav.agents.runlog import rates, write_config_yaml, write_log_csv
+from drl_nav.agents.runlog import rates, read_config_yaml, write_config_yaml, write_log_csv
 from drl_nav.agents.td3 import TD3, Batch, TrainStats
 from drl_nav.checkpoint_paths import resolve_checkpoint
 from drl_nav.config import config_to_dict
@@ -54,7 +54,7 @@ from drl_nav.package_files import shipped_dir
 RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed", "async_evaluation")
 """Trainer fields that may differ between a run and its resumption (none of them changes what is trained, but
 another ``torch_threads`` changes the last bits of torch's sums, so such a resume warns)."""
-RESUMABLE_EXTRA = ("commit", "init_checkpoint", "env_overrides")
+RESUMABLE_EXTRA = ("commit", "commits", "init_checkpoint", "env_overrides")
 """Sections of the run's config beside ``agent`` and ``trainer`` that a resumption may change: the code's commit,
 the warm start (read from last.pt, not again), and the recipe's ``env:`` overrides (their effect is in ``env``
 and ``sim``, which must match, as must the world or ``worlds:`` mix)."""
@@ -126,11 +126,30 @@ class LearningCore:
         last = os.path.join(self.checkpoint_dir, "last.pt")
         if resume and os.path.exists(last):
             self.resume(last)
+            if self.epoch >= self.config.epochs:
+                return  # finished: nothing trains, so config.yaml keeps the commits that trained the run
         elif self.config.init_from:
             self.full_config["init_checkpoint"] = self.warm_start()
+        if "commit" in self.full_config:
+            self.full_config["commits"] = self._commit_history()
         warn_if_no_updates(self.agent_config, self.config)
         warn_if_oversubscribed(self.config)
         write_config_yaml(self.full_config, os.path.join(self.run_dir, "config.yaml"))
+
+    def _commit_history(self) -> List[Dict[str, Any]]:
+        """Which commit trained which epochs: ``[{from_epoch, commit}, ...]``, the stored run's list plus this
+        process's commit from its first epoch on when it differs from the last one (``from_epoch`` is null for
+        the commit of a run begun before the list was kept)."""
+        commit = self.full_config["commit"]
+        history: List[Dict[str, Any]] = []
+        if self.epoch > 0:
+            stored = read_config_yaml(os.path.join(self.run_dir, "config.yaml"))
+            history = list(stored.get("commits") or [])
+            if not history and stored.get("commit"):
+                history = [{"from_epoch": None, "commit": stored["commit"]}]
+        if not history or history[-1].get("commit") != commit:
+            history.append({"from_epoch": self.epoch + 1, "commit": commit})
+        return history
 
     def warm_start(self) -> Dict[str, str]:
         """Start the learner's networks from ``TrainerConfig.init_from``; return which checkpoint that was (its

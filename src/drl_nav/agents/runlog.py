@@ -86,6 +86,14 @@ def write_config_yaml(config: Mapping[str, Any], path: str) -> None:
     write_text_atomic(yaml.safe_dump(dict(config), sort_keys=False), path)
 
 
+def read_config_yaml(path: str) -> Dict[str, Any]:
+    """A run's ``config.yaml`` as written by :func:`write_config_yaml` (empty when there is none)."""
+    if not os.path.exists(path):
+        return {}
+    with open(path) as handle:
+        return dict(yaml.safe_load(handle) or {})
+
+
 def _format(value: Any) -> str:
     """A cell of ``log.csv``: empty for a value that does not apply (nan), else the number's repr."""
     if isinstance(value, float):

@@ -2,7 +2,9 @@
 
 The loop only moves the env; everything else is the :class:`~drl_nav.agents.learning_core.LearningCore` that the
 ROS training node drives too.  Run directory ``DIR``:
-  - ``DIR/config.yaml``: the full configuration (sections ``agent``, ``trainer`` and any extra ones);
+  - ``DIR/config.yaml``: the full configuration (sections ``agent``, ``trainer`` and any extra ones; from
+    ``python -m drl_nav train`` also ``commit``, the latest code's, and ``commits``, the one of each resumed
+    piece with the epoch it began at; resuming a finished run leaves the file as it is);
   - ``DIR/log.csv``: one row per epoch (columns in :data:`drl_nav.agents.runlog.LOG_COLUMNS`);
   - ``DIR/checkpoints/last.pt``: learner, RNG states, counters and the replay buffer, every epoch;
   - ``DIR/checkpoints/best.pt``: the learner of the epoch with the highest success rate on the selection
