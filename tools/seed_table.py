@@ -2,7 +2,7 @@
 """Mean ± sd over seeds of suite evaluations made one by one (``evaluate --suite``), as ``experiment`` writes it.
 
     python tools/seed_table.py --out docs/results/generalist_gru_attention_td3_seeds \\
-        0:models/generalist/gru_attention_td3:docs/results/generalist_gru_attention_td3.json \\
+        0:runs/generalist/gru_attention_td3/seed_0:docs/results/generalist_gru_attention_td3.json \\
         1:runs/generalist/gru_attention_td3/seed_1:runs/suite_gru_att_seed_1/generalization.json \\
         2:runs/generalist/gru_attention_td3/seed_2:runs/suite_gru_att_seed_2/generalization.json
 

@@ -29,7 +29,7 @@ trainer:
   epochs: 100
   steps_per_epoch: 10000
   eval_episodes: 20
-  seed: 0
+  seed: 1
   eval_seed: 1000000
   select_episodes: 30
   select_seed: 2000000
@@ -87,7 +87,7 @@ sim:
     noise_std: 0.0
     dropout: 0.0
 env_overrides: {}
-commit: aef57e5b101ad01055a87e7baa9c9ac85728a2b1
+commit: 52cc2f913c6b769862f9b53f1fa64ce5d788ef5f
 worlds:
   families:
     office:
@@ -350,3 +350,10 @@ worlds:
   - train_movers
   paths_weight: 1.0
   episodes_per_world: 1
+commits:
+- from_epoch: 1
+  commit: ac1123f5bfd4d5136517d239416bc29c40827592
+- from_epoch: 9
+  commit: ec77a38df97fa8c23b6089a004a2216f4b557361
+- from_epoch: 55
+  commit: 52cc2f913c6b769862f9b53f1fa64ce5d788ef5f
