@@ -25,7 +25,6 @@ import sys
 from collections import Counter
 from typing import Dict, List, Optional
 
-import numpy as np
 import torch
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
