@@ -29,7 +29,7 @@ trainer:
   epochs: 100
   steps_per_epoch: 10000
   eval_episodes: 20
-  seed: 0
+  seed: 1
   eval_seed: 1000000
   select_episodes: 30
   select_seed: 2000000
@@ -87,7 +87,7 @@ sim:
     noise_std: 0.0
     dropout: 0.0
 env_overrides: {}
-commit: 07dc32707b070046963f905bb46519ec6bae5265
+commit: 4ca402fb1a71d925fb344f0187e1b56c0b691460
 worlds:
   families:
     office:
@@ -350,3 +350,8 @@ worlds:
   - train_movers
   paths_weight: 1.0
   episodes_per_world: 1
+commits:
+- from_epoch: 1
+  commit: 7f42ff563a25795408876e5653444884dc717e8f
+- from_epoch: 19
+  commit: 4ca402fb1a71d925fb344f0187e1b56c0b691460
