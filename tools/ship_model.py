@@ -25,7 +25,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 from drl_nav.agents.policy import HistoryPolicy  # noqa: E402
 from drl_nav.agents.rollout import evaluate  # noqa: E402
-from drl_nav.agents.runlog import read_log_csv  # noqa: E402
+from drl_nav.agents.runlog import read_config_yaml, read_log_csv  # noqa: E402
 from drl_nav.agents.trainer import best_row  # noqa: E402
 from drl_nav.env import NavEnv  # noqa: E402
 
@@ -65,8 +65,7 @@ def main() -> None:
     parser.add_argument("--cores", type=int, default=2, help="CPU cores the run had (shared or not: say so in --note)")
     parser.add_argument("--models", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "models"))
     args = parser.parse_args()
-    with open(os.path.join(args.run_dir, "config.yaml")) as handle:
-        config = yaml.safe_load(handle)
+    config = read_config_yaml(os.path.join(args.run_dir, "config.yaml"))
     agent = config["agent"]["agent"]
     rows = read_log_csv(os.path.join(args.run_dir, "log.csv"))
     best = best_row(rows)  # the epoch whose checkpoint is best.pt

@@ -90,7 +90,9 @@ def framed_config(template: str, world: str) -> Optional[str]:
 def framed_config_path(template: str, world: str) -> str:
     """Where the framed copy of ``template`` for ``world`` goes: one file per (world, template) pair under
     ``$ROS_HOME/drl_nav/rviz``, so launches overwrite it instead of leaving a file each."""
-    ros_home = os.environ.get("ROS_HOME") or os.path.join(os.path.expanduser("~"), ".ros")
+    from rospkg import get_ros_home  # ROS's own rule: $ROS_HOME, else ~/.ros
+
+    ros_home = get_ros_home()
     key = "%s\n%s" % (os.path.abspath(world) if os.path.exists(world) else world, os.path.abspath(template))
     stem = os.path.splitext(os.path.basename(world))[0] or "world"
     name = "%s_%s.rviz" % (stem, hashlib.sha1(key.encode("utf-8")).hexdigest()[:10])
