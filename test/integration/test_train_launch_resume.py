@@ -29,7 +29,9 @@ def test_train_launch_resumes_from_last_pt(roscore, tmp_path):
     assert second.wait(timeout=300) == 0, second.output()[-4000:]
     two = rows(out)
     assert len(two) == 2 and two[0] == one[0]  # the first epoch's row is kept, not retrained
-    assert int(two[1]["env_steps"]) >= int(one[0]["env_steps"]) + 2100
+    # Epoch k ends with the episode running at env step k * epoch_steps (agents/online.py), so the resumed
+    # epoch trains on to the second boundary: an epoch that overshot its boundary leaves the next one fewer steps.
+    assert int(two[1]["env_steps"]) >= 2 * 2100 and int(two[1]["env_steps"]) > int(one[0]["env_steps"])
     assert int(two[1]["updates"]) > int(one[0]["updates"])  # updates continue (the random start is not redone)
     assert all(r["select_success_rate"] not in ("", "nan") for r in two)
     from drl_nav.agents.learning_core import best_row

@@ -5,8 +5,9 @@ transition that led to it, and the termination flags.  Everything else is the
 :class:`~drl_nav.agents.learning_core.LearningCore` of the in-process trainer: exploration, updates, the log row,
 best.pt selection and ``last.pt`` with the replay buffer and generators, so a run resumes (``resume=True``).
 
-The epoch evaluation differs only in who picks the episodes: over ROS the env does, so after the epoch's
-``steps_per_epoch`` env steps (at the end of the episode then running) the next ``eval_episodes`` episodes run
+The epoch evaluation differs only in who picks the episodes: over ROS the env does, so once the run's env steps
+reach ``epoch * steps_per_epoch`` (at the end of the episode then running, so an epoch that overshoots leaves
+the next one fewer steps and the run's total stays on the in-process schedule) the next ``eval_episodes`` episodes run
 without exploration noise (R_epoch), then the next ``select_episodes`` (the selection episodes that choose
 best.pt, by the same rule as in-process).  They are the world's next episodes, not fixed seeds, so a resumed run
 sees other episodes than an uninterrupted one would; the learner, replay and generators continue exactly.
