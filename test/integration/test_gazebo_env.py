@@ -178,11 +178,11 @@ def test_runs_under_a_namespace_with_remapped_topics(roscore, tmp_path):
 </launch>
 """ % world)
     roscore.launch(str(wrapper))
-    roscore.wait_for_topic("/sim1/laser/scan")
-    roscore.wait_for_topic("/sim1/r1/nav_state")
+    # The node advertises its topics one after another: wait for each, then check that nothing leaked.
+    for topic in ("/sim1/laser/scan", "/sim1/r1/nav_state", "/sim1/r1/episode_result", "/sim1/r1/path"):
+        roscore.wait_for_topic(topic)
     topics = dict(roscore.master.getPublishedTopics(""))
-    assert "/sim1/laser/scan" in topics and "/scan" not in topics and "/sim1/scan" not in topics
-    assert "/sim1/r1/episode_result" in topics and "/sim1/r1/path" in topics
+    assert "/scan" not in topics and "/sim1/scan" not in topics
     seen = run_script(roscore, tmp_path, [STRAIGHT_TO_GOAL], episodes=1, prefix="/sim1/r1")
     assert seen["results"][0]["outcome"] == "goal" and seen["results"][0]["steps"] == 30
 
