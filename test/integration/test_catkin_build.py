@@ -126,6 +126,9 @@ def test_launch_file_nodes_stop_with_the_fixture(roscore, tmp_path):
 
 
 def test_a_process_ignoring_sigint_is_killed(roscore):
-    stubborn = roscore.launch(["bash", "-c", "trap '' INT; sleep 300"])
-    time.sleep(0.2)  # let bash install the trap
+    stubborn = roscore.launch(["bash", "-c", "trap '' INT; echo trapped; sleep 300"])
+    deadline = time.monotonic() + 30
+    while "trapped" not in stubborn.output():  # bash has installed the trap (on a loaded CPU, not within 0.2 s)
+        assert time.monotonic() < deadline and stubborn.is_running(), stubborn.output()
+        time.sleep(0.05)
     assert stubborn.stop(timeout=1.0) == -signal.SIGKILL
