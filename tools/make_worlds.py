@@ -29,6 +29,9 @@ fixed obstacles, starts and goals partly or fully random.
 * ``crossing`` (12 x 8 m): an east-west corridor crossed by two north-south ones; movers bounce
   up and down the crossings, across the robot's way from the west end to the east end.
 * ``train_movers`` (10 x 10 m): ``train`` with 4 movers, for training among moving obstacles.
+* ``test4_reactive`` and ``crossing_reactive``: ``test4`` and ``crossing`` with movers that see the
+  robot and keep 0.3 m from it (``movers.robot_gap``); otherwise the same, seed for seed until a
+  mover first turns away from the robot.
 
 Images follow map_server's conventions: 8-bit binary PGM (P5), 254 = free,
 0 = occupied, ``negate: 0``, thresholds 0.65 / 0.196, origin at the lower-left
@@ -320,7 +323,28 @@ def train_movers_world() -> WorldSpec:
     )
 
 
-WORLDS = (train_world, test1_world, test2_world, test3_world, test4_world, crossing_world, train_movers_world)
+REACTIVE_GAP = 0.3
+"""Gap (m) that the movers of the ``_reactive`` worlds keep from the robot's footprint."""
+
+
+def reactive(spec: WorldSpec) -> WorldSpec:
+    """``spec`` with movers that see the robot and keep ``REACTIVE_GAP`` from it."""
+    scenario = dict(spec.scenario, movers=dict(spec.scenario["movers"], robot_gap=REACTIVE_GAP))
+    description = "%s Its movers see the robot and keep %.1f m from it." % (spec.description, REACTIVE_GAP)
+    return WorldSpec(spec.name + "_reactive", description, spec.width, spec.height, spec.obstacles, scenario,
+                     min_gap=spec.min_gap)
+
+
+def test4_reactive_world() -> WorldSpec:
+    return reactive(test4_world())
+
+
+def crossing_reactive_world() -> WorldSpec:
+    return reactive(crossing_world())
+
+
+WORLDS = (train_world, test1_world, test2_world, test3_world, test4_world, crossing_world, train_movers_world,
+          test4_reactive_world, crossing_reactive_world)
 
 
 # ---------------------------------------------------------------------- design rule

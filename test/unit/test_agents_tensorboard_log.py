@@ -87,3 +87,20 @@ def test_an_unwritable_directory_does_not_stop_the_run(tmp_path, monkeypatch, ca
     (tmp_path / TENSORBOARD_DIR).write_text("a file where the directory should be")
     assert mirror_rows([make_row(1, 5.0)], str(tmp_path)) is None
     assert "TensorBoard events not written" in caplog.text
+
+
+def test_an_old_event_file_whose_name_sorts_after_the_new_one_is_not_shown(tmp_path):
+    """The same second, a writer number with more digits (writer 10 after writer 9): the old file's name
+    sorts after the new one's, and TensorBoard, reading files by name, would show it after the purge."""
+    old = TensorBoardLog(str(tmp_path))
+    old.write([{"epoch": 1, "env_steps": 100, "R_epoch": -1.0}])
+    old.close()
+    folder = tmp_path / TENSORBOARD_DIR
+    (name,) = os.listdir(str(folder))
+    fields = name.split(".")
+    fields[3] = "9" * len(fields[3])  # the time field: now it sorts after whatever the new writer is named
+    os.rename(str(folder / name), str(folder / ".".join(fields)))
+    new = TensorBoardLog(str(tmp_path))
+    new.write([{"epoch": 1, "env_steps": 300, "R_epoch": 5.0}])
+    new.close()
+    assert read_scalars(tmp_path)["eval/R_epoch"] == [(300, 5.0)]

@@ -298,7 +298,7 @@ def test_movers_that_cannot_be_placed_fail_the_reset_with_the_world_name(tmp_pat
         Simulator(world).reset(0)
 
 
-@pytest.mark.parametrize("world", ["test4", "crossing"])
+@pytest.mark.parametrize("world", ["test4", "crossing", "test4_reactive", "crossing_reactive"])
 def test_compiled_and_numpy_movers_move_alike_bit_for_bit(world, monkeypatch):
     monkeypatch.delenv(_raycast_c.PURE_PYTHON_ENV, raising=False)
     if _raycast_c.movers_functions() is None:

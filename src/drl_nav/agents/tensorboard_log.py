@@ -8,8 +8,12 @@ tag grouped by what it measures (``eval/R_epoch``, ``eval/success_rate``, ``trai
 The events always match ``log.csv``: the first write of a process rewrites every row after a
 ``purge_step`` of 0, so that TensorBoard hides every event written before: what an interrupted run
 had written past the checkpoint it resumed from, and all of a run that ``--overwrite`` replaced
-(whose epochs may fall at other steps).  Without the ``tensorboard`` package nothing is written (one
-warning).  ``DRL_NAV_TENSORBOARD=0`` turns the files off.
+(whose epochs may fall at other steps).  TensorBoard reads a folder's event files in the order of their
+names (time, host, pid, writer number); an older file that sorts after the new one (the same second, a
+longer pid or writer number) would be read after the purge and shown, so it is deleted.
+
+Without the ``tensorboard`` package nothing is written (one warning).  ``DRL_NAV_TENSORBOARD=0`` turns
+the files off.
 """
 from __future__ import annotations
 
@@ -92,8 +96,21 @@ class TensorBoardLog:
         from torch.utils.tensorboard import SummaryWriter
 
         self.close()
+        before = set(_event_files(self.directory))
         self._writer = SummaryWriter(log_dir=self.directory, purge_step=purge_step)
         self._written = 0
+        new = sorted(set(_event_files(self.directory)) - before)
+        if new:
+            for name in before:
+                if name > new[-1]:
+                    os.remove(os.path.join(self.directory, name))
+
+
+def _event_files(directory: str) -> List[str]:
+    """Names of the TensorBoard event files in ``directory`` (none if it does not exist)."""
+    if not os.path.isdir(directory):
+        return []
+    return [name for name in os.listdir(directory) if name.startswith("events.out.tfevents.")]
 
 
 _current: List[TensorBoardLog] = []  # the run being written: one at a time per process

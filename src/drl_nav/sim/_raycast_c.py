@@ -26,6 +26,8 @@ from numpy.ctypeslib import ndpointer
 LIBRARY_NAME = "libdrl_nav_raycast.so"
 LIBRARY_ENV = "DRL_NAV_RAYCAST_LIB"
 PURE_PYTHON_ENV = "DRL_NAV_PURE_PYTHON"
+MOVERS_ABI = 2
+"""``drl_nav_movers_abi()`` of a library whose movers functions take the arguments given here."""
 
 # src/drl_nav/sim/_raycast_c.py -> the checkout holding .catkin_ws/
 _CHECKOUT = Path(__file__).resolve().parents[3]
@@ -98,15 +100,17 @@ def _movers_function(library: ctypes.CDLL) -> Optional[tuple]:
     """``drl_nav_movers_step``, ``_steer`` and ``_overlap_disc`` of ``library`` (arrays passed as
     addresses), or None in a library built before them."""
     try:
-        step, steer, overlap = (library.drl_nav_movers_step, library.drl_nav_movers_steer,
-                                library.drl_nav_movers_overlap_disc)
+        step, steer, overlap, abi = (library.drl_nav_movers_step, library.drl_nav_movers_steer,
+                                     library.drl_nav_movers_overlap_disc, library.drl_nav_movers_abi)
     except AttributeError:
-        _log.debug("%s has no drl_nav_movers_step (rebuild it); movers move with numpy", LIBRARY_NAME)
+        abi = None
+    if abi is None or abi() != MOVERS_ABI:
+        _log.debug("%s has older movers functions (rebuild it); movers move with numpy", LIBRARY_NAME)
         return None
     p, d, i = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
     # shapes, velocity, n, discs, m, region, blocked, clearance_lb, height, width, res, gox, goy, dt,
-    # was_blocked, work, robot_x, robot_y, robot_radius
-    step.argtypes = [p, p, i, p, i, p, p, p, i, i, d, d, d, d, p, p, d, d, d]
+    # was_blocked, work, robot_x, robot_y, robot_radius, robot_seen
+    step.argtypes = [p, p, i, p, i, p, p, p, i, i, d, d, d, d, p, p, d, d, d, i]
     step.restype = ctypes.c_int
     # shapes, velocity, targets, speed, turn_rate, heading, patrol_lo, patrol_hi, walk_lo, walk_hi, noise,
     # params, dt, arrived

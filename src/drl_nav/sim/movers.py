@@ -10,10 +10,13 @@ Each mover has one motion model:
   reflects like ``bounce``.
 
 A mover never overlaps a wall, a box, another mover, the robot or a keep-out disc: a move that
-would is not made (the mover waits that tick and turns).  Shapes are "rounded boxes" (centre,
-half sizes ``hx``, ``hy`` and a radius ``r``): a disc has ``hx = hy = 0``, a box ``r = 0``.  Boxes
-stay axis-aligned.  Every draw comes from the movers' own seeded generator, so they leave the
-simulator's stream (starts, goals, boxes, sensor noise) untouched.
+would is not made (the mover waits that tick and turns).  Movers are blind to the robot by default:
+one that runs into it stops against it, and that is a contact.  With ``robot_gap`` they see it and keep
+clear: a move that would come within the gap of its footprint and closer to it is not made either.
+
+Shapes are "rounded boxes" (centre, half sizes ``hx``, ``hy`` and a radius ``r``): a disc has
+``hx = hy = 0``, a box ``r = 0``.  Boxes stay axis-aligned.  Every draw comes from the movers' own
+seeded generator, so they leave the simulator's stream (starts, goals, boxes, sensor noise) untouched.
 """
 from __future__ import annotations
 
@@ -77,6 +80,10 @@ class MoversConfig:
     """Radius of the keep-out discs around the robot's start and the goal, beyond the footprint radius, m."""
     spacing: float = 0.2
     """Smallest gap between two movers when they are placed, m."""
+    robot_gap: Optional[float] = None
+    """Movers that see the robot: none moves to within this gap (m) of the robot's footprint unless the move
+    takes it farther away, so a mover never runs into the robot (the robot may still drive into one).
+    ``None``: movers are blind to the robot, and one that runs into it is a contact."""
 
     def __post_init__(self) -> None:
         if self.count < 0:
@@ -101,6 +108,8 @@ class MoversConfig:
             raise ValueError("movers.turn_rate_max, turn_noise and speed_noise must be >= 0")
         if self.clearance < 0.0 or self.spacing < 0.0:
             raise ValueError("movers.clearance and movers.spacing must be >= 0")
+        if self.robot_gap is not None and not self.robot_gap > 0.0:
+            raise ValueError("movers.robot_gap must be > 0 m, or left out for movers blind to the robot")
 
 
 @dataclass(frozen=True)
@@ -207,6 +216,7 @@ class MovingObstacles:
         self._none_arrived = np.zeros(0, dtype=np.intp)
         self._step_max = float(config.speed_range[1]) * self.dt
         self._robot_xy: Optional[Tuple[float, float]] = None
+        self._robot_seen = int(config.robot_gap is not None)
         # Lower bounds of the gaps (m) that let a tick skip the collision tests (see step).
         self._static_slack = np.full(n, -np.inf)
         self._dynamic_slack = -np.inf
@@ -256,12 +266,22 @@ class MovingObstacles:
 
     # ------------------------------------------------------------------ motion
     def step(self, robot_x: float, robot_y: float, robot_radius: float) -> bool:
-        """Advance every mover one tick; True when one of them ran into the robot.
+        """Advance every mover one tick; True when one of them ran into the robot (never with
+        ``robot_gap``: movers that see the robot keep that gap from its footprint instead).
 
         Exact collision tests run only where the gap bounds kept from earlier ticks do not rule a
         contact out (:meth:`_static_slack_of`, :meth:`_refresh_dynamic_slack`); skipping them
         changes nothing but the time taken.
         """
+        gap = self.config.robot_gap
+        if gap is None:
+            return self._step(robot_x, robot_y, robot_radius)
+        # The robot's disc grows by the gap; a move into it is made only if it takes the mover farther away.
+        self._step(robot_x, robot_y, robot_radius + gap)
+        return False
+
+    def _step(self, robot_x: float, robot_y: float, robot_radius: float) -> bool:
+        """:meth:`step` with the robot as a disc of ``robot_radius`` m at (robot_x, robot_y)."""
         if self._step_c is not None:
             return self._step_compiled(robot_x, robot_y, robot_radius)
         previous = self._robot_xy
@@ -340,7 +360,7 @@ class MovingObstacles:
         if self._c_has_walkers:
             self.rng.standard_normal(out=self._c_noise)
         any_arrived = self._c_steers and self._steer_c(*self._c_steer_args)
-        result = self._step_c(*self._c_args, robot_x, robot_y, robot_radius)
+        result = self._step_c(*self._c_args, robot_x, robot_y, robot_radius, self._robot_seen)
         if any_arrived:
             self._advance_routes(np.flatnonzero(self._c_arrived & (self._c_was_blocked == 0)))
         if result > 1:  # some were blocked
@@ -501,6 +521,19 @@ class MovingObstacles:
             elif self.motions[k] == _WALK:
                 self._heading[k] = math.atan2(self.velocity[k, 1], self.velocity[k, 0])
 
+    def _closer_to_robot(self, movers: np.ndarray, xy: np.ndarray) -> np.ndarray:
+        """Per mover: is its box nearer the robot's centre at ``xy`` than where it is now?"""
+        # The same operations as raycast.c's box_point_d2.
+        robot = self._discs[-1]
+        half = self._half[movers]
+
+        def d2(at: np.ndarray) -> np.ndarray:
+            dx = np.maximum(np.abs(at[:, 0] - robot[0]) - half[:, 0], 0.0)
+            dy = np.maximum(np.abs(at[:, 1] - robot[1]) - half[:, 1], 0.0)
+            return dx * dx + dy * dy
+
+        return d2(xy) < d2(self.shapes[movers, :2])
+
     def _conflicts(self, movers: np.ndarray, xy: np.ndarray, others: np.ndarray,
                    static: bool = True) -> Tuple[np.ndarray, np.ndarray]:
         """Per mover at ``xy``: does it overlap the robot or another mover at ``others`` (rows ``j``
@@ -510,6 +543,8 @@ class MovingObstacles:
         radius = self._radius[movers]
         discs = self._discs if static else self._discs[-1:]
         hits = _pair_hits(xy, half, radius, discs[:, :2], self._disc_half[: discs.shape[0]], discs[:, 2])
+        if self._robot_seen:
+            hits[:, -1] &= self._closer_to_robot(movers, xy)
         robot_hit = hits[:, -1]
         bad = hits.any(axis=1)
         repeat = others.shape[0] // self.count

@@ -226,15 +226,25 @@ static int rounded_box_hits_grid(const uint8_t *blocked, int height, int width, 
     return 0;
 }
 
+/* Squared distance from the point (px, py) to the box of half sizes hx, hy centred at (x, y). */
+static double box_point_d2(double x, double y, double hx, double hy, double px, double py)
+{
+    double dx = fabs(x - px) - hx, dy = fabs(y - py) - hy;
+    dx = dx > 0.0 ? dx : 0.0;
+    dy = dy > 0.0 ? dy : 0.0;
+    return dx * dx + dy * dy;
+}
+
 /*
  * Does mover i (shape row s) at (x, y) leave the region, overlap a disc (keep-out discs, the robot
  * last), a wall or box, or another mover j != i at the n positions in each of the n_sets arrays
- * sets[k] (n x 2)?  *robot is set when it overlaps the last disc.
+ * sets[k] (n x 2)?  *robot is set when it overlaps the last disc.  With robot_seen the last disc
+ * counts only for a move that brings the mover closer to its centre (movers.MoversConfig.robot_gap).
  */
 static int mover_conflict(int i, double x, double y, const double *shapes, int n, const double *const *sets,
                           int n_sets, const double *discs, int m, const double *region, const uint8_t *blocked,
                           const double *clearance_lb, int height, int width, double res, double gox, double goy,
-                          int *robot)
+                          int robot_seen, int *robot)
 {
     const double hx = shapes[5 * i + 2], hy = shapes[5 * i + 3], r = shapes[5 * i + 4];
     const double ext_x = hx + r, ext_y = hy + r;
@@ -242,9 +252,14 @@ static int mover_conflict(int i, double x, double y, const double *shapes, int n
     int j, k, bad = 0, row, col;
     for (j = 0; j < m; ++j) {
         if (rounded_boxes_hit(x, y, hx, hy, r, discs[3 * j], discs[3 * j + 1], 0.0, 0.0, discs[3 * j + 2])) {
-            bad = 1;
-            if (j == m - 1)
+            if (j == m - 1) {
+                const double rx = discs[3 * j], ry = discs[3 * j + 1];
+                if (robot_seen && !(box_point_d2(x, y, hx, hy, rx, ry)
+                                    < box_point_d2(shapes[5 * i], shapes[5 * i + 1], hx, hy, rx, ry)))
+                    continue;
                 *robot = 1;
+            }
+            bad = 1;
         }
     }
     for (k = 0; k < n_sets; ++k)
@@ -270,13 +285,13 @@ static int mover_conflict(int i, double x, double y, const double *shapes, int n
  * moves are blocked (both when only the diagonal move is).
  * shapes (n x 5: cx, cy, hx, hy, r) and velocity (n x 2) are updated in place; was_blocked[i] = 1
  * for the movers that were blocked; work holds 4 n doubles.  The robot, the last of the m discs, is
- * first set to (robot_x, robot_y, robot_radius).  Returns 2 * (movers blocked) + 1 when a mover
- * ran into the robot, 2 * (movers blocked) else.
+ * first set to (robot_x, robot_y, robot_radius); robot_seen as in mover_conflict.  Returns
+ * 2 * (movers blocked) + 1 when a mover's move overlapped the robot's disc, 2 * (movers blocked) else.
  */
 int drl_nav_movers_step(double *shapes, double *velocity, int n, double *discs, int m, const double *region,
                         const uint8_t *blocked, const double *clearance_lb, int height, int width, double res,
                         double gox, double goy, double dt, uint8_t *was_blocked, double *work, double robot_x,
-                        double robot_y, double robot_radius)
+                        double robot_y, double robot_radius, int robot_seen)
 {
     double *current = work, *proposed = work + 2 * n;
     const double *sets[2];
@@ -294,7 +309,8 @@ int drl_nav_movers_step(double *shapes, double *velocity, int n, double *discs, 
     sets[1] = proposed;
     for (i = 0; i < n; ++i)
         was_blocked[i] = (uint8_t)mover_conflict(i, proposed[2 * i], proposed[2 * i + 1], shapes, n, sets, 2, discs, m,
-                                                 region, blocked, clearance_lb, height, width, res, gox, goy, &robot);
+                                                 region, blocked, clearance_lb, height, width, res, gox, goy, robot_seen,
+                                                 &robot);
     for (i = 0; i < n; ++i) {
         if (!was_blocked[i]) {
             shapes[5 * i] = current[2 * i] = proposed[2 * i];
@@ -309,9 +325,9 @@ int drl_nav_movers_step(double *shapes, double *velocity, int n, double *discs, 
             continue;
         ++n_blocked;
         bx = mover_conflict(i, current[2 * i] + velocity[2 * i] * dt, current[2 * i + 1], shapes, n, sets, 1, discs, m,
-                            region, blocked, clearance_lb, height, width, res, gox, goy, &ignored);
+                            region, blocked, clearance_lb, height, width, res, gox, goy, robot_seen, &ignored);
         by = mover_conflict(i, current[2 * i], current[2 * i + 1] + velocity[2 * i + 1] * dt, shapes, n, sets, 1, discs,
-                            m, region, blocked, clearance_lb, height, width, res, gox, goy, &ignored);
+                            m, region, blocked, clearance_lb, height, width, res, gox, goy, robot_seen, &ignored);
         if (bx && !by)
             shapes[5 * i + 1] = current[2 * i + 1] = current[2 * i + 1] + velocity[2 * i + 1] * dt;
         else if (by && !bx)
@@ -379,4 +395,10 @@ int drl_nav_movers_overlap_disc(const double *shapes, int n, double x, double y,
             return 1;
     }
     return 0;
+}
+
+/* Version of the movers functions' arguments, checked by _raycast_c.py (2: drl_nav_movers_step's robot_seen). */
+int drl_nav_movers_abi(void)
+{
+    return 2;
 }
