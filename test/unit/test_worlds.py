@@ -94,6 +94,15 @@ def test_the_four_worlds_are_shipped():
     assert set(WORLD_NAMES) <= set(available_worlds())
 
 
+def test_a_family_name_given_as_a_world_says_how_to_write_one():
+    from drl_nav.sim import WorldFileError
+
+    with pytest.raises(WorldFileError, match="'maze' is a world family.*worlds generate --family maze"):
+        World.load("maze")
+    with pytest.raises(WorldFileError, match="did you mean 'test4'"):
+        World.load("test5")
+
+
 def test_generator_reproduces_the_shipped_files():
     result = subprocess.run(
         [sys.executable, str(REPO_ROOT / "tools" / "make_worlds.py"), "--check"],

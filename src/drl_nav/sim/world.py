@@ -35,7 +35,14 @@ def resolve_world_path(name_or_path: str) -> str:
         return os.path.abspath(name_or_path)
     path = os.path.join(worlds_dir(), name_or_path + ".yaml")
     if not os.path.isfile(path):
+        from .families.registry import family_names  # imported here: the families import this module
+
         names = available_worlds()
+        if name_or_path in family_names():
+            raise WorldFileError(
+                "'%s' is a world family, not a world: write one with `python -m drl_nav worlds generate --family %s "
+                "--seed S --out DIR` and pass its YAML (training over the family: a recipe's worlds section, "
+                "docs/generalist.md); shipped worlds: %s" % (name_or_path, name_or_path, ", ".join(names)))
         raise WorldFileError(
             "unknown world '%s'%s; shipped worlds: %s"
             % (name_or_path, suggest_key(name_or_path, names), ", ".join(names))
