@@ -14,9 +14,9 @@ Imports neither torch nor rospy, so it serves the DWA-only evaluation and the no
 from __future__ import annotations
 
 import os
-from typing import Optional
+from typing import List, Optional
 
-from .config import UserError
+from .config import UserError, suggest_key
 
 CHECKPOINT_NAMES = ("best.pt", "last.pt")
 """Checkpoints looked for in ``MODEL_DIR/checkpoints/``, in this order."""
@@ -31,6 +31,19 @@ def shipped_model_dir(name: str) -> str:
     from .package_files import shipped_dir
 
     return os.path.join(shipped_dir("models"), name)
+
+
+def shipped_model_names() -> List[str]:
+    """Names of the shipped models (``td3``, ``generalist/td3``...): folders of ``models/`` with a checkpoint."""
+    from .package_files import shipped_dir
+
+    root = shipped_dir("models")
+    names = []
+    for dirpath, dirnames, _ in os.walk(root):
+        dirnames[:] = sorted(d for d in dirnames if d != "checkpoints")
+        if dirpath != root and checkpoint_in(dirpath) is not None:
+            names.append(os.path.relpath(dirpath, root).replace(os.sep, "/"))
+    return sorted(names)
 
 
 def checkpoint_in(folder: str) -> Optional[str]:
@@ -57,4 +70,18 @@ def resolve_checkpoint(model: str, what: str = "model") -> str:
                 what, path, " or checkpoints/".join(CHECKPOINT_NAMES)))
         return found
     where = "" if os.path.isabs(path) else " (relative to the working directory %s)" % os.getcwd()
-    raise CheckpointError("%s %s: no such checkpoint or model directory%s" % (what, path, where))
+    raise CheckpointError("%s %s: no such checkpoint or model directory%s%s" % (what, path, where,
+                                                                              _shipped_hint(model)))
+
+
+def _shipped_hint(model: str) -> str:
+    """What to name instead of a name that is not a path: the nearest shipped model, and the shipped names."""
+    names = shipped_model_names()
+    if not names or os.path.isabs(model) or model.endswith(".pt"):
+        return ""
+    prefixed = [name for name in names if name.startswith(model)]
+    hint = " (did you mean '%s'?)" % prefixed[0] if len(prefixed) == 1 else suggest_key(model, names)
+    agent = model.replace("\\", "/").rstrip("/").split("/")[-1]
+    if model.startswith(("dynamic/", "models/dynamic/")) and "generalist/" + agent in names:
+        hint = " (the models trained among movers are the generalists: did you mean 'generalist/%s'?)" % agent
+    return "%s; shipped models: %s" % (hint, ", ".join(names))

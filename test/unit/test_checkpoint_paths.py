@@ -63,3 +63,20 @@ def test_resolving_imports_neither_torch_nor_rospy():
             "print([m for m in ('torch', 'rospy') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_a_name_that_is_no_model_suggests_the_nearest_shipped_one(tmp_path, monkeypatch):
+    from drl_nav.checkpoint_paths import shipped_model_names
+
+    names = shipped_model_names()
+    if "generalist/gru_attention_td3" not in names:
+        pytest.skip("no shipped generalist models")
+    assert {"td3", "gru_td3", "gru_attention_td3", "generalist/td3"} <= set(names)
+    monkeypatch.chdir(tmp_path)
+    for given, meant in (("generalist/gru_att", "generalist/gru_attention_td3"), ("gru_attention", "gru_attention_td3"),
+                         ("dynamic/td3", "generalist/td3")):
+        with pytest.raises(CheckpointError, match="did you mean '%s'.*; shipped models: generalist/" % meant):
+            resolve_checkpoint(given)
+    with pytest.raises(CheckpointError) as raised:
+        resolve_checkpoint(str(tmp_path / "x.pt"))  # a path: nothing shipped to suggest
+    assert "shipped models" not in str(raised.value)
