@@ -79,11 +79,18 @@ def cmd_worlds_import(args: argparse.Namespace) -> int:
 def cmd_worlds_list(args: argparse.Namespace) -> int:
     from .sim import World, available_worlds
 
+    rows = []
     for name in available_worlds():
         world = World.load(name)
         width, height = world.grid.size_m
-        print("%-8s %5.1f x %4.1f m  max_steps %4d  boxes %d  %s" % (
-            name, width, height, world.scenario.max_steps, world.scenario.boxes.count, world.path))
+        movers = world.scenario.movers
+        seeing = "" if movers.robot_gap is None else " (keep %g m from the robot)" % movers.robot_gap
+        rows.append((name, "%5.1f x %4.1f m  max_steps %4d  boxes %d" % (
+            width, height, world.scenario.max_steps, world.scenario.boxes.count),
+            "movers %d%s" % (movers.count, seeing), world.path))
+    widths = [max(len(row[i]) for row in rows) for i in range(3)] if rows else []
+    for row in rows:
+        print("  ".join(value.ljust(width) for value, width in zip(row, widths)) + "  " + row[3])
     return 0
 
 

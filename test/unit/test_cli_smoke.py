@@ -78,6 +78,18 @@ def run_failing(*args, timeout=120):
     return result
 
 
+def test_worlds_list_names_each_world_with_its_movers_in_columns(capsys):
+    from drl_nav import cli
+
+    with pytest.raises(SystemExit) as exited:
+        cli.main(["worlds", "list"])
+    assert exited.value.code == 0
+    lines = {line.split()[0]: line for line in capsys.readouterr().out.splitlines()}
+    assert "movers 0 " in lines["test1"] and "movers 5 " in lines["test4"]
+    assert "movers 5 (keep 0.3 m from the robot)" in lines["test4_reactive"]
+    assert len({line.index("worlds") for line in lines.values()}) == 1  # the paths start in one column
+
+
 def test_a_user_error_is_one_line_naming_file_and_key_and_exits_1(tmp_path):
     world = tmp_path / "bad.yaml"
     world.write_text((REPO_ROOT / "worlds" / "train.yaml").read_text().replace("count: 5", "count: 2.5"))
