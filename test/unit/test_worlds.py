@@ -101,6 +101,8 @@ def test_a_family_name_given_as_a_world_says_how_to_write_one():
         World.load("maze")
     with pytest.raises(WorldFileError, match="did you mean 'test4'"):
         World.load("test5")
+    with pytest.raises(WorldFileError, match="did you mean the world family 'office'"):
+        World.load("offic")
 
 
 def test_generator_reproduces_the_shipped_files():

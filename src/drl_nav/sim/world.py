@@ -1,6 +1,7 @@
 """A world: a map_server map plus the scenario keys that set up its episodes."""
 from __future__ import annotations
 
+import difflib
 import os
 from dataclasses import dataclass
 from typing import Any, Dict, List
@@ -37,16 +38,18 @@ def resolve_world_path(name_or_path: str) -> str:
     if not os.path.isfile(path):
         from .families.registry import family_names  # imported here: the families import this module
 
-        names = available_worlds()
-        if name_or_path in family_names():
+        names, families = available_worlds(), list(family_names())
+        if name_or_path in families:
             raise WorldFileError(
                 "'%s' is a world family, not a world: write one with `python -m drl_nav worlds generate --family %s "
                 "--seed S --out DIR` and pass its YAML (training over the family: a recipe's worlds section, "
                 "docs/generalist.md); shipped worlds: %s" % (name_or_path, name_or_path, ", ".join(names)))
-        raise WorldFileError(
-            "unknown world '%s'%s; shipped worlds: %s"
-            % (name_or_path, suggest_key(name_or_path, names), ", ".join(names))
-        )
+        close = difflib.get_close_matches(name_or_path, names + families, n=1, cutoff=0.5)
+        hint = suggest_key(name_or_path, names)
+        if close and close[0] in families:
+            hint = (" (did you mean the world family '%s'? `python -m drl_nav worlds generate --family %s` writes one)"
+                    % (close[0], close[0]))
+        raise WorldFileError("unknown world '%s'%s; shipped worlds: %s" % (name_or_path, hint, ", ".join(names)))
     return path
 
 
