@@ -103,6 +103,8 @@ def test_a_family_name_given_as_a_world_says_how_to_write_one():
         World.load("test5")
     with pytest.raises(WorldFileError, match="did you mean the world family 'office'"):
         World.load("offic")
+    with pytest.raises(WorldFileError, match="'mix' is not a world but the in-process trainer's world distribution"):
+        World.load("mix")
 
 
 def test_generator_reproduces_the_shipped_files():

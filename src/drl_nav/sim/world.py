@@ -45,6 +45,11 @@ def resolve_world_path(name_or_path: str) -> str:
                 "--seed S --out DIR` and pass its YAML (training over the family: a recipe's worlds section, "
                 "docs/generalist.md); shipped worlds: %s" % (name_or_path, name_or_path, ", ".join(names)))
         close = difflib.get_close_matches(name_or_path, names + families, n=1, cutoff=0.5)
+        if name_or_path == "mix":
+            raise WorldFileError(
+                "'mix' is not a world but the in-process trainer's world distribution (`python -m drl_nav train "
+                "--world mix`, or a recipe's worlds section, docs/generalist.md); a world node, and so train.launch, "
+                "runs one world: name one of the shipped worlds (%s) or a world YAML" % ", ".join(names))
         hint = suggest_key(name_or_path, names)
         if close and close[0] in families:
             hint = (" (did you mean the world family '%s'? `python -m drl_nav worlds generate --family %s` writes one)"
