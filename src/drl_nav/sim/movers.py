@@ -81,9 +81,9 @@ class MoversConfig:
     spacing: float = 0.2
     """Smallest gap between two movers when they are placed, m."""
     robot_gap: Optional[float] = None
-    """Movers that see the robot: none moves to within this gap (m) of the robot's footprint unless the move
-    takes it farther away, so a mover never runs into the robot (the robot may still drive into one).
-    ``None``: movers are blind to the robot, and one that runs into it is a contact."""
+    """Movers that see the robot: a move that ends within this gap (m) of the robot's footprint and nearer
+    the robot's centre is not made, so a mover never runs into the robot (the robot may still drive into
+    one).  ``None``: movers are blind to the robot, and one that runs into it is a contact."""
 
     def __post_init__(self) -> None:
         if self.count < 0:
