@@ -92,3 +92,20 @@ def test_robot_gap_must_be_positive(tmp_path):
             MoversConfig(count=1, robot_gap=bad)
     with pytest.raises(WorldFileError, match="robot_gap"):
         room(tmp_path, "    count: 1\n    robot_gap: 0")
+
+
+def test_a_library_built_before_robot_gap_is_not_called_for_the_movers():
+    """An older libdrl_nav_raycast.so (no drl_nav_movers_abi, or another version) takes fewer arguments: the
+    movers then move with numpy instead of calling it wrongly."""
+    from drl_nav.sim import _raycast_c
+
+    class OldLibrary:
+        drl_nav_movers_step = drl_nav_movers_steer = drl_nav_movers_overlap_disc = object()
+
+    class OtherVersion(OldLibrary):
+        @staticmethod
+        def drl_nav_movers_abi():
+            return _raycast_c.MOVERS_ABI - 1
+
+    assert _raycast_c._movers_function(OldLibrary()) is None
+    assert _raycast_c._movers_function(OtherVersion()) is None
