@@ -4,7 +4,7 @@ from __future__ import annotations
 import csv
 import os
 import subprocess
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Dict, Mapping, Optional, Tuple
 
 from .agents.config import AgentConfig, TrainerConfig
 from .agents.trainer import TrainResult, train
@@ -172,4 +172,26 @@ def train_from_cli(agent: str, world: Optional[str], seed: Optional[int], out: s
     if mix:
         extra["worlds"] = probe.mix.to_dict()
     prepare_run_dir(out, resume, overwrite)
-    return train(agent_config, trainer_config, make_env, out, resume=resume, extra_config=extra)
+    return train(agent_config, trainer_config, make_env, out, resume=resume, extra_config=extra,
+                 read_stored_config=read_stored_run_config)
+
+
+def read_stored_run_config(stored: Mapping[str, Any]) -> Dict[str, Any]:
+    """A resumed checkpoint's ``env``, ``sim`` and ``worlds`` sections rebuilt through today's typed configs:
+    a field added since takes its default (which keeps the old behaviour), so it is not a difference.  A
+    section today's configs no longer accept is kept as stored, and the comparison names what differs."""
+    from .env.config import EnvConfig
+    from .env.world_mix import WorldMixConfig
+    from .sim.config import SimConfig
+
+    readers = {"env": lambda values: config_to_dict(build_config(EnvConfig, values, source="env")),
+               "sim": lambda values: config_to_dict(build_config(SimConfig, values, source="sim")),
+               "worlds": lambda values: WorldMixConfig.from_yaml(values).to_dict()}
+    out = dict(stored)
+    for section, read in readers.items():
+        if isinstance(out.get(section), Mapping):
+            try:
+                out[section] = read(out[section])
+            except ConfigError:
+                pass
+    return out

@@ -140,3 +140,34 @@ def test_train_with_a_worlds_section_trains_on_the_mix(tmp_path):
         train_from_cli(agent="gru_td3", world="test1", seed=0, out=str(tmp_path / "other"), epochs=1,
                        epoch_steps=60, config_path=str(recipe), progress=False)
     assert not (tmp_path / "other").exists()
+
+
+def test_a_run_saved_before_a_family_field_existed_resumes_and_a_changed_value_is_still_refused(tmp_path):
+    """A field added to a family's config since a run's checkpoint was written (the movers' robot_gap) takes its
+    default, the behaviour the run trained with, so the run resumes; a value that differs is still refused."""
+    import torch
+
+    from drl_nav.checkpoint_paths import CheckpointError
+
+    recipe = tmp_path / "recipe.yaml"
+    recipe.write_text(yaml.safe_dump({
+        "agent": {"start_steps": 20, "batch_size": 8, "history_length": 4},
+        "trainer": {"eval_episodes": 1, "select_episodes": 0},
+        "env": {"max_steps": 30},
+        "worlds": {"families": {"open": {"movers": {"count": 1}}}}}))
+    out = tmp_path / "run"
+    run = dict(agent="td3", world=None, seed=0, out=str(out), epoch_steps=40, config_path=str(recipe),
+               progress=False)
+    train_from_cli(epochs=1, **run)
+    last = out / "checkpoints" / "last.pt"
+
+    def rewrite_stored_movers(change):
+        payload = torch.load(str(last), weights_only=False)
+        change(payload["extra"]["trainer"]["run_config"]["worlds"]["families"]["open"]["movers"])
+        torch.save(payload, str(last))
+
+    rewrite_stored_movers(lambda movers: movers.pop("robot_gap"))  # as an older version wrote it
+    assert len(train_from_cli(epochs=2, resume=True, **run).rows) == 2
+    rewrite_stored_movers(lambda movers: movers.update(count=3))
+    with pytest.raises(CheckpointError, match="worlds.families.open.movers.count expected 1 found 3"):
+        train_from_cli(epochs=3, resume=True, **run)

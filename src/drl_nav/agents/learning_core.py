@@ -27,7 +27,7 @@ import time
 import warnings
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -85,8 +85,12 @@ class LearningCore:
     def __init__(self, agent_config: AgentConfig, trainer_config: TrainerConfig, run_dir: str,
                  state_dim: int = 24, action_dim: int = 2, extra_config: Optional[Mapping[str, Any]] = None,
                  n_sectors: Optional[int] = None, sector_range_scale: float = 10.0, omega_max: float = 1.0,
-                 path_available: bool = False) -> None:
+                 path_available: bool = False,
+                 read_stored_config: Optional[Callable[[Mapping[str, Any]], Mapping[str, Any]]] = None) -> None:
         self.agent_config, self.config = agent_config, trainer_config
+        self.read_stored_config = read_stored_config
+        """Reads the run config of a checkpoint being resumed through today's typed configs, so that a field
+        added since (at its default) is not a difference; None compares the stored tree as it is."""
         self.run_dir = run_dir
         self.checkpoint_dir = os.path.join(run_dir, "checkpoints")
         self.training_reward = trainer_config.training_reward(
@@ -334,8 +338,9 @@ class LearningCore:
                               config_to_dict(TrainerConfig()))
         stored = state.get("run_config")  # absent from checkpoints of older versions: not compared
         if stored is not None:
+            current = self.read_stored_config(stored) if self.read_stored_config else stored
             wrong += _nested_differences("", _without(self._run_config(), RESUMABLE_EXTRA),
-                                         _without(stored, RESUMABLE_EXTRA))
+                                         _without(current, RESUMABLE_EXTRA))
         threads = state["config"].get("torch_threads", self.config.torch_threads)
         if threads != self.config.torch_threads:
             warnings.warn("resuming %s with trainer.torch_threads = %d where it trained with %d: torch splits its sums "

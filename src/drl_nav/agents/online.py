@@ -14,7 +14,7 @@ sees other episodes than an uninterrupted one would; the learner, replay and gen
 """
 from __future__ import annotations
 
-from typing import Any, Dict, List, Mapping, Optional
+from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
 import torch
@@ -36,14 +36,16 @@ class OnlineTrainer:
 
     def __init__(self, agent_config: AgentConfig, trainer_config: TrainerConfig, run_dir: str,
                  state_dim: int = 24, action_dim: int = 2, extra_config: Optional[Mapping[str, Any]] = None,
-                 sector_range_scale: float = 10.0, omega_max: float = 1.0, resume: bool = False):
+                 sector_range_scale: float = 10.0, omega_max: float = 1.0, resume: bool = False,
+                 read_stored_config: Optional[Callable[[Mapping[str, Any]], Mapping[str, Any]]] = None):
         if trainer_config.stall_steps:
             raise ConfigError("trainer.stall_steps: ending stalled episodes needs in-process training "
                               "(python -m drl_nav train); over ROS the world ends episodes")
         torch.set_num_threads(trainer_config.torch_threads)
         self.agent_config, self.config, self.run_dir = agent_config, trainer_config, run_dir
         self.core = LearningCore(agent_config, trainer_config, run_dir, state_dim, action_dim, extra_config,
-                                 sector_range_scale=sector_range_scale, omega_max=omega_max, path_available=False)
+                                 sector_range_scale=sector_range_scale, omega_max=omega_max, path_available=False,
+                                 read_stored_config=read_stored_config)
         self.training_reward = self.core.training_reward
         self.learner, self.policy, self.replay = self.core.learner, self.core.policy, self.core.replay
         self.core.prepare(resume)

@@ -67,7 +67,8 @@ class Trainer:
 
     def __init__(self, agent_config: AgentConfig, trainer_config: TrainerConfig, make_env: Callable[[], Any],
                  run_dir: str, state_dim: int = 24, action_dim: int = 2,
-                 extra_config: Optional[Mapping[str, Any]] = None) -> None:
+                 extra_config: Optional[Mapping[str, Any]] = None,
+                 read_stored_config: Optional[Callable[[Mapping[str, Any]], Mapping[str, Any]]] = None) -> None:
         self.agent_config, self.config = agent_config, trainer_config
         self.run_dir = run_dir
         self.make_env = make_env
@@ -81,7 +82,8 @@ class Trainer:
                                  n_sectors=getattr(env_config, "n_sectors", state_dim - 4),
                                  sector_range_scale=getattr(env_config, "sector_range_scale", 10.0),
                                  omega_max=getattr(env_config, "omega_max", 1.0),
-                                 path_available=hasattr(self.env, "simulator"))
+                                 path_available=hasattr(self.env, "simulator"),
+                                 read_stored_config=read_stored_config)
         # Training sees the shaped reward (if any); evaluation always the env's own, the paper's.
         self.training_reward = self.core.training_reward
         if not self.training_reward.is_paper_reward:
@@ -205,7 +207,10 @@ class Trainer:
 
 def train(agent_config: AgentConfig, trainer_config: TrainerConfig, make_env: Callable[[], Any], run_dir: str,
           resume: bool = False, state_dim: int = 24, action_dim: int = 2,
-          extra_config: Optional[Mapping[str, Any]] = None) -> TrainResult:
-    """Train in ``run_dir`` (see the module docstring); ``resume`` continues from ``checkpoints/last.pt``."""
-    trainer = Trainer(agent_config, trainer_config, make_env, run_dir, state_dim, action_dim, extra_config)
+          extra_config: Optional[Mapping[str, Any]] = None,
+          read_stored_config: Optional[Callable[[Mapping[str, Any]], Mapping[str, Any]]] = None) -> TrainResult:
+    """Train in ``run_dir`` (see the module docstring); ``resume`` continues from ``checkpoints/last.pt``
+    (``read_stored_config``: see :class:`LearningCore`)."""
+    trainer = Trainer(agent_config, trainer_config, make_env, run_dir, state_dim, action_dim, extra_config,
+                      read_stored_config)
     return trainer.run(resume=resume)

@@ -23,6 +23,7 @@ from ..agents.runlog import progress_line, training_summary
 from ..config import build_config, config_to_dict
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
+from ..training import read_stored_run_config
 from .agent_node import wait_for_subscriber
 from .launch_end import EXIT_INTERRUPTED, end_launch, log_interrupted
 from .readiness import announce_ready
@@ -45,7 +46,7 @@ def build_trainer(config, env_config: EnvConfig) -> OnlineTrainer:
                                 os.path.abspath(os.path.expanduser(config.out)),
                                 extra_config={"trained_over": "ros", "env": config_to_dict(env_config)},
                                 sector_range_scale=env_config.sector_range_scale, omega_max=env_config.omega_max,
-                                resume=config.resume)
+                                resume=config.resume, read_stored_config=read_stored_run_config)
     for warning in caught:
         rospy.logwarn("agent_node: %s" % warning.message)
     return trainer
