@@ -148,6 +148,16 @@ class TrainerConfig:
     and channels of test3 leave 0.5 m on each side: only their exact centre line is free of it."""
     turn_change_penalty: float = 0.0
     """c_w of the training-only turn-change term -c_w * |omega' - omega| (omega measured, rad/s); 0 = off."""
+    mover_penalty: float = 0.0
+    """c_m of the training-only mover term -c_m * (1 - t / mover_horizon): t is the time at which the first mover
+    to pass within mover_clearance of the footprint, robot and movers going on at their present velocities, does so
+    (:mod:`drl_nav.env.mover_threat`); 0 = off.  It reads the movers from the simulator (in-process training
+    only); the agents never see it."""
+    mover_horizon: float = 2.0
+    """How far ahead the mover term looks, s."""
+    mover_clearance: float = 0.3
+    """Gap the mover term asks a mover's closest approach to keep from the footprint, m (a box counts as the
+    disc round it)."""
     noise_free_episodes: float = 0.0
     """Share of training episodes (after ``start_steps``) that the policy plays without exploration noise, each
     episode drawn from the exploration generator: the replay then holds what the deterministic policy does,
@@ -174,7 +184,8 @@ class TrainerConfig:
         require_ints(self, (("epochs", 1), ("steps_per_epoch", 1), ("eval_episodes", 1), ("select_episodes", 0),
                             ("torch_threads", 1), ("seed", 0), ("eval_seed", 0), ("select_seed", 0),
                             ("stall_steps", 0)))
-        require_range(self, (("proximity_range", 0.0, None, False),))
+        require_range(self, (("proximity_range", 0.0, None, False), ("mover_penalty", 0.0, None, True),
+                             ("mover_horizon", 0.0, None, False), ("mover_clearance", 0.0, None, True)))
         if not 0.0 <= self.noise_free_episodes <= 1.0:
             raise ValueError("noise_free_episodes must be in [0, 1], got %r" % self.noise_free_episodes)
         if self.progress_distance not in ("path", "euclidean"):
@@ -189,7 +200,8 @@ class TrainerConfig:
                               proximity=self.proximity_penalty, proximity_range=self.proximity_range,
                               turn_change=self.turn_change_penalty, omega_max=omega_max,
                               stall_steps=self.stall_steps, stall_penalty=self.stall_penalty,
-                              n_sectors=n_sectors,
+                              mover=self.mover_penalty, mover_horizon=self.mover_horizon,
+                              mover_clearance=self.mover_clearance, n_sectors=n_sectors,
                               sector_range_scale=sector_range_scale,
                               path_distance=self.progress_distance == "path" and path_available)
 

@@ -41,6 +41,9 @@ class OnlineTrainer:
         if trainer_config.stall_steps:
             raise ConfigError("trainer.stall_steps: ending stalled episodes needs in-process training "
                               "(python -m drl_nav train); over ROS the world ends episodes")
+        if trainer_config.mover_penalty:
+            raise ConfigError("trainer.mover_penalty: the mover term reads the movers from the simulator, which "
+                              "needs in-process training (python -m drl_nav train)")
         torch.set_num_threads(trainer_config.torch_threads)
         self.agent_config, self.config, self.run_dir = agent_config, trainer_config, run_dir
         self.core = LearningCore(agent_config, trainer_config, run_dir, state_dim, action_dim, extra_config,

@@ -7,6 +7,7 @@ obstacle before it hits one.  Training may add
     progress   k * (d(s) - gamma * d(s'))          (d: distance to the goal, m, straight or along the path)
     proximity  -c * max(0, 1 - r_min(s') / r_p)    (r_min: the nearest laser sector, m)
     turn change  -c_w * |omega(s') - omega(s)|      (omega: the measured turn rate in the state, rad/s)
+    mover        -c_m * threat(s')                   (how soon a mover will pass too close: drl_nav.env.mover_threat)
 
 scale the running term v - |omega| of non-terminal steps, charge a constant per step, and end an episode in
 which the robot has stood still too long (:class:`ProgressShaping`).  With gamma equal to the
@@ -27,6 +28,7 @@ from typing import Any, Tuple
 
 import numpy as np
 
+from .mover_threat import mover_threat
 from .path_distance import PathDistance
 from .state import ANGULAR_VELOCITY, LINEAR_VELOCITY
 
@@ -49,6 +51,12 @@ class TrainingReward:
     """r_p, m: the proximity term starts below this range."""
     turn_change: float = 0.0
     """c_w of the turn-change term (0 = off): reversing the turn costs, turning on steadily does not."""
+    mover: float = 0.0
+    """c_m of the mover term (0 = off; needs the simulator: in-process training)."""
+    mover_horizon: float = 2.0
+    """s: how far ahead the mover term looks."""
+    mover_clearance: float = 0.3
+    """m beyond the footprint (and the disc round a mover) that a mover's closest approach must keep."""
     stall_steps: int = 0
     """A training episode in which the robot has stood still (state v below 1 % of v_max, |omega| below 2.5 % of
     omega_max) for this many consecutive steps ends there, terminated, with reward -stall_penalty (0 = off;
@@ -68,15 +76,15 @@ class TrainingReward:
     @property
     def is_paper_reward(self) -> bool:
         """True when every term is off and the running scale is 1: the training reward is the paper's."""
-        return (not (self.progress or self.proximity or self.step_penalty or self.turn_change or self.stall_steps)
-                and self.running_scale == 1.0)
+        return (not (self.progress or self.proximity or self.step_penalty or self.turn_change or self.stall_steps
+                     or self.mover) and self.running_scale == 1.0)
 
     def stalled(self, state: Any) -> bool:
         """The robot stands still in ``state`` (see ``stall_steps``)."""
         return float(state[LINEAR_VELOCITY]) < 0.01 and abs(2.0 * float(state[ANGULAR_VELOCITY]) - 1.0) < 0.025
 
     def __call__(self, reward: float, terminated: bool, distance_before: float, distance_after: float,
-                 state_after: Any = None, state_before: Any = None) -> float:
+                 state_after: Any = None, state_before: Any = None, mover_threat: float = 0.0) -> float:
         if not terminated:  # goal and collision rewards stay; the running term v - |omega| is scaled
             reward = reward * self.running_scale - self.step_penalty
         reward += self.progress * (distance_before - self.progress_gamma * distance_after)
@@ -87,6 +95,8 @@ class TrainingReward:
             turn_after, turn_before = float(state_after[ANGULAR_VELOCITY]), float(state_before[ANGULAR_VELOCITY])
             change = 2.0 * self.omega_max * abs(turn_after - turn_before)  # state values back to rad/s
             reward -= self.turn_change * change
+        if self.mover and not terminated:
+            reward -= self.mover * mover_threat
         return float(reward)
 
 
@@ -126,11 +136,22 @@ class ProgressShaping:
         pose = self.env.simulator.pose
         return self._path(pose.x, pose.y)
 
+    def _mover_threat(self) -> float:
+        """The mover term's threat now (0 without the term or without movers)."""
+        if not self.reward.mover:
+            return 0.0
+        sim = self.env.simulator
+        if sim.movers is None:
+            return 0.0
+        pose = sim.pose
+        return mover_threat(pose.x, pose.y, pose.yaw, sim.twist.v, sim.config.robot.radius, sim.movers.shapes,
+                            sim.movers.velocity, self.reward.mover_horizon, self.reward.mover_clearance)
+
     def step(self, action) -> Tuple[np.ndarray, float, bool, bool, dict]:
         obs, reward, terminated, truncated, info = self.env.step(action)
         distance = self._goal_distance(info)
         info["paper_reward"] = reward
-        shaped = self.reward(reward, terminated, self._distance, distance, obs, self._obs)
+        shaped = self.reward(reward, terminated, self._distance, distance, obs, self._obs, self._mover_threat())
         self._distance = distance
         self._obs = obs
         if self.reward.stall_steps and not terminated:

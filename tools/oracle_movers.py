@@ -1,0 +1,196 @@
+#!/usr/bin/env python3
+"""What a planner that knows where every mover will be achieves: a bound on what a world's movers ask.
+
+    python tools/oracle_movers.py [--world test4] [--episodes 100] [--horizon 3.0]
+
+Blind movers (no ``robot_gap``) move the same whatever the robot does, until one touches it (then the episode
+has ended in a collision). So a twin simulator, reset with the episode's seed, gives the movers' future
+exactly. This planner uses it, and the map with the episode's boxes: at every control step it scores a fan of
+two-piece velocity plans over ``--horizon`` seconds, tick by tick, against the map's clearance and every
+mover's shape at that tick, and sends the first command of the best plan (a plan that touches nothing and
+ends nearest the goal by path distance; a plan that touches something counts by how late it does). The
+episodes are the evaluation protocol's (reset seeds 20000 + i) and are played in the real env, so success,
+collision and timeout are counted as for a model.
+
+It is privileged (the agents see only their 24-value state, the future of no mover) and it is a lower bound
+on what perfect knowledge allows: a planner searching longer plans may avoid a collision this one does not.
+A diagnostic of the targets, not a baseline to compare models with (docs/moving_obstacles.md).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from collections import Counter
+from typing import Dict, List
+
+import cv2
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
+
+from drl_nav.env import NavEnv  # noqa: E402
+from drl_nav.env.path_distance import PathDistance  # noqa: E402
+
+PROTOCOL_SEED = 20000
+FAR = 1.0e6  # where the twin's robot stands: out of every mover's way
+
+
+def mover_future(world: str, seed: int, ticks: int) -> np.ndarray:
+    """``(ticks + 1, n, 5)`` mover shapes (cx, cy, hx, hy, r) from the reset of ``seed`` on: index t is the
+    shapes after t ticks of the episode (its first, the reset's, included in none)."""
+    twin = NavEnv.from_world(world)
+    twin.reset(seed=seed)
+    movers = twin.simulator.movers
+    out = np.empty((ticks + 1,) + movers.shapes.shape)
+    out[0] = movers.shapes
+    for t in range(1, ticks + 1):
+        movers.step(FAR, FAR, twin.simulator.config.robot.radius)
+        out[t] = movers.shapes
+    return out
+
+
+class Oracle:
+    """The planner of one episode (see the module docstring)."""
+
+    def __init__(self, env: NavEnv, future: np.ndarray, horizon_s: float, margin: float) -> None:
+        sim = env.simulator
+        grid = sim.world.grid
+        self.env, self.future = env, future
+        self.dt = sim.config.dt
+        self.ticks_per_control = sim.config.ticks_per_control
+        self.radius = sim.config.robot.radius
+        self.margin = margin
+        self.v_max, self.omega_max = env.config.v_max, env.config.omega_max
+        self.resolution, self.origin = grid.resolution, (grid.origin[0], grid.origin[1])
+        # Clearance from each cell centre to the nearest blocked cell (boxes drawn in), less half a cell's diagonal.
+        free = (~sim.blocked).astype(np.uint8)
+        self.clearance = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE) * grid.resolution \
+            - 0.75 * grid.resolution
+        goal = sim.episode.goal
+        self.goal = (float(goal[0]), float(goal[1]))
+        self.tolerance = env.config.goal_tolerance
+        # The field's routes keep more than the plans' clearance, so that none leads into a gap plans cannot pass.
+        self.path = PathDistance(sim.blocked, grid.resolution, self.origin, self.goal,
+                                 self.radius + margin + grid.resolution)
+        self.steps = max(2, int(round(horizon_s / sim.config.control_period)))
+        self.plans = self._plans()
+
+    def _plans(self) -> np.ndarray:
+        """``(k, steps, 2)`` (v, omega): a first piece of 1 s and a second to the horizon, each from a grid."""
+        first = [(v, w) for v in np.linspace(0.0, 1.0, 5) for w in np.linspace(-1.0, 1.0, 7)]
+        second = [(v, w) for v in (0.0, 0.5, 1.0) for w in (-1.0, 0.0, 1.0)]
+        split = min(10, self.steps - 1)
+        plans = np.empty((len(first) * len(second), self.steps, 2))
+        for i, a in enumerate(first):
+            for j, b in enumerate(second):
+                plans[i * len(second) + j, :split] = a
+                plans[i * len(second) + j, split:] = b
+        plans[..., 0] *= self.v_max
+        plans[..., 1] *= self.omega_max
+        return plans
+
+    def action(self, tick: int) -> np.ndarray:
+        """The best plan's first command as an action in [-1, 1]^2, planned at episode tick ``tick``."""
+        pose = self.env.simulator.pose
+        k = self.plans.shape[0]
+        x, y, yaw = np.full(k, pose.x), np.full(k, pose.y), np.full(k, pose.yaw)
+        hit_at = np.full(k, np.inf)
+        goal_at = np.full(k, np.inf)
+        closest = np.full(k, np.inf)
+        progress = np.zeros(k)  # the path distance summed over the plan's control steps: waiting costs
+        last = self.future.shape[0] - 1
+        n = 0
+        for step in range(self.steps):
+            v, w = self.plans[:, step, 0], self.plans[:, step, 1]
+            for _ in range(self.ticks_per_control):
+                n += 1
+                turning = np.abs(w) > 1e-9
+                new_yaw = yaw + w * self.dt
+                safe_w = np.where(turning, w, 1.0)
+                x = np.where(turning, x + v / safe_w * (np.sin(new_yaw) - np.sin(yaw)), x + v * self.dt * np.cos(yaw))
+                y = np.where(turning, y - v / safe_w * (np.cos(new_yaw) - np.cos(yaw)), y + v * self.dt * np.sin(yaw))
+                yaw = new_yaw
+                gap = np.minimum(self._static_gap(x, y), self._mover_gap(x, y, self.future[min(tick + n, last)]))
+                closest = np.minimum(closest, gap)
+                hit_at = np.where(np.isinf(hit_at) & (gap < self.margin) & np.isinf(goal_at), n, hit_at)
+                reached = np.hypot(x - self.goal[0], y - self.goal[1]) <= self.tolerance
+                goal_at = np.where(np.isinf(goal_at) & reached & np.isinf(hit_at), n, goal_at)
+            progress += self._path_distance(x, y)
+        # Safe plans first (nearest the goal all along, then the widest berth); colliding plans by how late
+        # they collide.  Summing over the plan, not taking its end, keeps "wait, then go" from always beating
+        # "go": replanned every step, the first would wait for ever.
+        cost = np.where(np.isfinite(goal_at), -1e4 + goal_at,
+                        np.where(np.isfinite(hit_at), 1e6 - hit_at,
+                                 progress / self.steps - 0.2 * np.minimum(closest, 0.5)))
+        best = int(np.argmin(cost))
+        v, w = self.plans[best, 0]
+        return np.array([2.0 * v / self.v_max - 1.0, w / self.omega_max])
+
+    def _path_distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The path distance to the goal at each point, m (the field's cell the point lies in)."""
+        field, cell, origin = self.path.field, self.path.cell, self.path.origin
+        rows = np.clip(((y - origin[1]) / cell).astype(int), 0, field.shape[0] - 1)
+        cols = np.clip(((x - origin[0]) / cell).astype(int), 0, field.shape[1] - 1)
+        return field[rows, cols]
+
+    def _static_gap(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        rows = np.clip(((y - self.origin[1]) / self.resolution).astype(int), 0, self.clearance.shape[0] - 1)
+        cols = np.clip(((x - self.origin[0]) / self.resolution).astype(int), 0, self.clearance.shape[1] - 1)
+        return self.clearance[rows, cols] - self.radius
+
+    def _mover_gap(self, x: np.ndarray, y: np.ndarray, shapes: np.ndarray) -> np.ndarray:
+        dx = np.maximum(np.abs(shapes[None, :, 0] - x[:, None]) - shapes[None, :, 2], 0.0)
+        dy = np.maximum(np.abs(shapes[None, :, 1] - y[:, None]) - shapes[None, :, 3], 0.0)
+        return (np.hypot(dx, dy) - shapes[None, :, 4]).min(axis=1) - self.radius
+
+
+def play(world: str, episodes: int, horizon_s: float, margin: float) -> Dict[str, object]:
+    env = NavEnv.from_world(world)
+    movers = env.simulator.world.scenario.movers
+    if movers.count == 0 or movers.robot_gap is not None:
+        raise SystemExit("%s: the planner needs blind movers (a scenario movers: section without robot_gap): "
+                         "those that see the robot move as it does, so no twin foretells them" % world)
+    outcomes: List[str] = []
+    for i in range(episodes):
+        seed = PROTOCOL_SEED + i
+        env.reset(seed=seed)
+        sim = env.simulator
+        max_steps = env.tracker.max_steps
+        future = mover_future(world, seed, (max_steps + 2) * sim.config.ticks_per_control + 200)
+        start_tick = sim.ticks
+        oracle = Oracle(env, future, horizon_s, margin)
+        while True:
+            tick = sim.ticks - start_tick
+            if not np.allclose(sim.movers.shapes, future[tick]):
+                raise AssertionError("episode %d: the twin's movers left the episode's at tick %d" % (i, tick))
+            _, _, terminated, truncated, info = env.step(oracle.action(tick))
+            if terminated or truncated:
+                break
+        outcomes.append(info["outcome"])
+        print("episode %3d: %s after %d steps" % (i, info["outcome"], info["step"]), flush=True)
+    counts = Counter(outcomes)
+    return {"world": world, "episodes": episodes, "horizon_s": horizon_s, "margin_m": margin,
+            "outcomes": dict(counts), "success_rate": counts.get("goal", 0) / episodes,
+            "collision_rate": counts.get("collision", 0) / episodes}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--world", default="test4")
+    parser.add_argument("--episodes", type=int, default=100)
+    parser.add_argument("--horizon", type=float, default=3.0, help="plan length, s")
+    parser.add_argument("--margin", type=float, default=0.05, help="clearance a plan keeps, m")
+    parser.add_argument("--out", help="write the figures as JSON here")
+    args = parser.parse_args()
+    result = play(args.world, args.episodes, args.horizon, args.margin)
+    print(json.dumps(result))
+    if args.out:
+        with open(args.out, "w") as handle:
+            json.dump(result, handle, indent=1)
+
+
+if __name__ == "__main__":
+    main()
