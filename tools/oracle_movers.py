@@ -1,26 +1,31 @@
 #!/usr/bin/env python3
-"""What a planner that knows where every mover will be achieves: a bound on what a world's movers ask.
+"""What a planner achieves among movers when it knows their future, their present velocity, or only a snapshot.
 
-    python tools/oracle_movers.py [--world test4] [--episodes 100] [--horizon 3.0]
+    python tools/oracle_movers.py [--world test4] [--predict future] [--episodes 100] [--horizon 3.0]
 
-Blind movers (no ``robot_gap``) move the same whatever the robot does, until one touches it (then the episode
-has ended in a collision). So a twin simulator, reset with the episode's seed, gives the movers' future
-exactly. This planner uses it, and the map with the episode's boxes: at every control step it scores a fan of
-two-piece velocity plans over ``--horizon`` seconds, tick by tick, against the map's clearance and every
-mover's shape at that tick, and sends the first command of the best plan (a plan that touches nothing and
-ends nearest the goal by path distance; a plan that touches something counts by how late it does). The
-episodes are the evaluation protocol's (reset seeds 20000 + i) and are played in the real env, so success,
-collision and timeout are counted as for a model.
+At every control step the planner scores a fan of two-piece velocity plans over ``--horizon`` seconds, tick by
+tick, against the map's clearance (the episode's boxes drawn in) and every mover's predicted shape at that tick,
+and sends the first command of the best plan: one that touches nothing and stays nearest the goal by path
+distance all along (a plan that touches something counts by how late it does).  ``--predict`` says what it
+knows of the movers:
 
-It is privileged (the agents see only their 24-value state, the future of no mover) and it is a lower bound
-on what perfect knowledge allows: a planner searching longer plans may avoid a collision this one does not.
-A diagnostic of the targets, not a baseline to compare models with (docs/moving_obstacles.md).
+* ``future``: where each will be.  Blind movers (no ``robot_gap``) move the same whatever the robot does until
+  one touches it, when the episode has ended in a collision, so a twin simulator reset with the episode's seed
+  foretells them exactly (checked every tick);
+* ``velocity``: where each is and its velocity now, extrapolated in a straight line (what tracking a mover
+  over a few scans could give);
+* ``snapshot``: where each is now, as if it stood still (what one scan shows).
+
+The episodes are the evaluation protocol's (reset seeds 20000 + i), played in the real env, so success,
+collision and timeout count as for a model.  All three are privileged (the agents see only their 24-value
+state: no mover's identity, velocity or future), and ``future`` is a lower bound on what perfect knowledge
+allows (a planner searching longer plans may do better).  A diagnostic of the targets, not a baseline to
+compare models with (docs/moving_obstacles.md, "What a planner that knows the movers achieves").
 """
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 from collections import Counter
@@ -52,13 +57,17 @@ def mover_future(world: str, seed: int, ticks: int) -> np.ndarray:
     return out
 
 
-class Oracle:
-    """The planner of one episode (see the module docstring)."""
+PREDICTIONS = ("future", "velocity", "snapshot")
 
-    def __init__(self, env: NavEnv, future: np.ndarray, horizon_s: float, margin: float) -> None:
+
+class Planner:
+    """The planner of one episode (see the module docstring); ``future`` is :func:`mover_future`'s array for
+    ``predict='future'``, else None."""
+
+    def __init__(self, env: NavEnv, predict: str, future, horizon_s: float, margin: float) -> None:
         sim = env.simulator
         grid = sim.world.grid
-        self.env, self.future = env, future
+        self.env, self.predict, self.future = env, predict, future
         self.dt = sim.config.dt
         self.ticks_per_control = sim.config.ticks_per_control
         self.radius = sim.config.robot.radius
@@ -101,7 +110,8 @@ class Oracle:
         goal_at = np.full(k, np.inf)
         closest = np.full(k, np.inf)
         progress = np.zeros(k)  # the path distance summed over the plan's control steps: waiting costs
-        last = self.future.shape[0] - 1
+        movers = self.env.simulator.movers
+        now, velocity = movers.shapes.copy(), np.hstack([movers.velocity, np.zeros((movers.count, 3))])
         n = 0
         for step in range(self.steps):
             v, w = self.plans[:, step, 0], self.plans[:, step, 1]
@@ -113,7 +123,11 @@ class Oracle:
                 x = np.where(turning, x + v / safe_w * (np.sin(new_yaw) - np.sin(yaw)), x + v * self.dt * np.cos(yaw))
                 y = np.where(turning, y - v / safe_w * (np.cos(new_yaw) - np.cos(yaw)), y + v * self.dt * np.sin(yaw))
                 yaw = new_yaw
-                gap = np.minimum(self._static_gap(x, y), self._mover_gap(x, y, self.future[min(tick + n, last)]))
+                if self.predict == "future":
+                    shapes = self.future[min(tick + n, self.future.shape[0] - 1)]
+                else:
+                    shapes = now + velocity * (n * self.dt) if self.predict == "velocity" else now
+                gap = np.minimum(self._static_gap(x, y), self._mover_gap(x, y, shapes))
                 closest = np.minimum(closest, gap)
                 hit_at = np.where(np.isinf(hit_at) & (gap < self.margin) & np.isinf(goal_at), n, hit_at)
                 reached = np.hypot(x - self.goal[0], y - self.goal[1]) <= self.tolerance
@@ -147,32 +161,35 @@ class Oracle:
         return (np.hypot(dx, dy) - shapes[None, :, 4]).min(axis=1) - self.radius
 
 
-def play(world: str, episodes: int, horizon_s: float, margin: float) -> Dict[str, object]:
+def play(world: str, predict: str, episodes: int, horizon_s: float, margin: float) -> Dict[str, object]:
     env = NavEnv.from_world(world)
     movers = env.simulator.world.scenario.movers
-    if movers.count == 0 or movers.robot_gap is not None:
-        raise SystemExit("%s: the planner needs blind movers (a scenario movers: section without robot_gap): "
-                         "those that see the robot move as it does, so no twin foretells them" % world)
+    if movers.count == 0:
+        raise SystemExit("%s has no movers" % world)
+    if predict == "future" and movers.robot_gap is not None:
+        raise SystemExit("%s: --predict future needs blind movers (no robot_gap): movers that see the robot move "
+                         "as it does, so no twin foretells them; try --predict velocity" % world)
     outcomes: List[str] = []
     for i in range(episodes):
         seed = PROTOCOL_SEED + i
         env.reset(seed=seed)
         sim = env.simulator
-        max_steps = env.tracker.max_steps
-        future = mover_future(world, seed, (max_steps + 2) * sim.config.ticks_per_control + 200)
+        future = None
+        if predict == "future":
+            future = mover_future(world, seed, (env.tracker.max_steps + 2) * sim.config.ticks_per_control + 200)
         start_tick = sim.ticks
-        oracle = Oracle(env, future, horizon_s, margin)
+        planner = Planner(env, predict, future, horizon_s, margin)
         while True:
             tick = sim.ticks - start_tick
-            if not np.allclose(sim.movers.shapes, future[tick]):
+            if future is not None and not np.allclose(sim.movers.shapes, future[tick]):
                 raise AssertionError("episode %d: the twin's movers left the episode's at tick %d" % (i, tick))
-            _, _, terminated, truncated, info = env.step(oracle.action(tick))
+            _, _, terminated, truncated, info = env.step(planner.action(tick))
             if terminated or truncated:
                 break
         outcomes.append(info["outcome"])
         print("episode %3d: %s after %d steps" % (i, info["outcome"], info["step"]), flush=True)
     counts = Counter(outcomes)
-    return {"world": world, "episodes": episodes, "horizon_s": horizon_s, "margin_m": margin,
+    return {"world": world, "predict": predict, "episodes": episodes, "horizon_s": horizon_s, "margin_m": margin,
             "outcomes": dict(counts), "success_rate": counts.get("goal", 0) / episodes,
             "collision_rate": counts.get("collision", 0) / episodes}
 
@@ -180,12 +197,13 @@ def play(world: str, episodes: int, horizon_s: float, margin: float) -> Dict[str
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--world", default="test4")
+    parser.add_argument("--predict", choices=PREDICTIONS, default="future", help="what the planner knows of the movers")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--horizon", type=float, default=3.0, help="plan length, s")
     parser.add_argument("--margin", type=float, default=0.05, help="clearance a plan keeps, m")
     parser.add_argument("--out", help="write the figures as JSON here")
     args = parser.parse_args()
-    result = play(args.world, args.episodes, args.horizon, args.margin)
+    result = play(args.world, args.predict, args.episodes, args.horizon, args.margin)
     print(json.dumps(result))
     if args.out:
         with open(args.out, "w") as handle:
