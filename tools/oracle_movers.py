@@ -16,6 +16,9 @@ knows of the movers:
   over a few scans could give);
 * ``snapshot``: where each is now, as if it stood still (what one scan shows).
 
+With ``velocity`` or ``snapshot``, ``--spread S`` grows each predicted mover by S m per second ahead: room for
+the turns and bounces a straight line does not foresee.
+
 The episodes are the evaluation protocol's (reset seeds 20000 + i), played in the real env, so success,
 collision and timeout count as for a model.  All three are privileged (the agents see only their 24-value
 state: no mover's identity, velocity or future), and ``future`` is a lower bound on what perfect knowledge
@@ -64,8 +67,10 @@ class Planner:
     """The planner of one episode (see the module docstring); ``future`` is :func:`mover_future`'s array for
     ``predict='future'``, else None."""
 
-    def __init__(self, env: NavEnv, predict: str, future, horizon_s: float, margin: float) -> None:
+    def __init__(self, env: NavEnv, predict: str, future, horizon_s: float, margin: float,
+                 spread: float = 0.0) -> None:
         sim = env.simulator
+        self.spread = spread
         grid = sim.world.grid
         self.env, self.predict, self.future = env, predict, future
         self.dt = sim.config.dt
@@ -127,6 +132,8 @@ class Planner:
                     shapes = self.future[min(tick + n, self.future.shape[0] - 1)]
                 else:
                     shapes = now + velocity * (n * self.dt) if self.predict == "velocity" else now
+                    if self.spread:  # the prediction's uncertainty: each mover grows with the time ahead
+                        shapes = shapes + np.array([0.0, 0.0, 0.0, 0.0, self.spread * n * self.dt])
                 gap = np.minimum(self._static_gap(x, y), self._mover_gap(x, y, shapes))
                 closest = np.minimum(closest, gap)
                 hit_at = np.where(np.isinf(hit_at) & (gap < self.margin) & np.isinf(goal_at), n, hit_at)
@@ -161,7 +168,8 @@ class Planner:
         return (np.hypot(dx, dy) - shapes[None, :, 4]).min(axis=1) - self.radius
 
 
-def play(world: str, predict: str, episodes: int, horizon_s: float, margin: float) -> Dict[str, object]:
+def play(world: str, predict: str, episodes: int, horizon_s: float, margin: float,
+         spread: float = 0.0) -> Dict[str, object]:
     env = NavEnv.from_world(world)
     movers = env.simulator.world.scenario.movers
     if movers.count == 0:
@@ -178,7 +186,7 @@ def play(world: str, predict: str, episodes: int, horizon_s: float, margin: floa
         if predict == "future":
             future = mover_future(world, seed, (env.tracker.max_steps + 2) * sim.config.ticks_per_control + 200)
         start_tick = sim.ticks
-        planner = Planner(env, predict, future, horizon_s, margin)
+        planner = Planner(env, predict, future, horizon_s, margin, spread)
         while True:
             tick = sim.ticks - start_tick
             if future is not None and not np.allclose(sim.movers.shapes, future[tick]):
@@ -189,7 +197,8 @@ def play(world: str, predict: str, episodes: int, horizon_s: float, margin: floa
         outcomes.append(info["outcome"])
         print("episode %3d: %s after %d steps" % (i, info["outcome"], info["step"]), flush=True)
     counts = Counter(outcomes)
-    return {"world": world, "predict": predict, "episodes": episodes, "horizon_s": horizon_s, "margin_m": margin,
+    return {"world": world, "predict": predict, "spread_m_per_s": spread, "episodes": episodes,
+            "horizon_s": horizon_s, "margin_m": margin,
             "outcomes": dict(counts), "success_rate": counts.get("goal", 0) / episodes,
             "collision_rate": counts.get("collision", 0) / episodes}
 
@@ -201,9 +210,11 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--horizon", type=float, default=3.0, help="plan length, s")
     parser.add_argument("--margin", type=float, default=0.05, help="clearance a plan keeps, m")
+    parser.add_argument("--spread", type=float, default=0.0,
+                        help="with velocity or snapshot: each predicted mover grows by this much per second ahead, m/s")
     parser.add_argument("--out", help="write the figures as JSON here")
     args = parser.parse_args()
-    result = play(args.world, args.predict, args.episodes, args.horizon, args.margin)
+    result = play(args.world, args.predict, args.episodes, args.horizon, args.margin, args.spread)
     print(json.dumps(result))
     if args.out:
         with open(args.out, "w") as handle:
