@@ -10,7 +10,8 @@ from drl_nav.training import load_recipe
 
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
 RECIPES = ("fast.yaml", "movers.yaml", "generalist.yaml", "generalist_low_smoothing.yaml",
-           "generalist_every_step.yaml", "generalist_history32.yaml")
+           "generalist_every_step.yaml", "generalist_history32.yaml", "generalist_mover_term.yaml",
+           "generalist_more_epochs.yaml")
 """The recipes (``train --config``); the other files in config/ are node parameters."""
 AGENTS = ("td3", "gru_td3", "gru_attention_td3")
 
@@ -47,3 +48,13 @@ def test_ab_candidates_change_only_what_they_say(candidate, changed):
             if getattr(base, field) != value:
                 differing[field] = value
     assert differing == changed
+
+
+def test_the_mover_term_fine_tune_and_its_control_differ_only_in_the_term_on_the_recipes_worlds():
+    agent, trainer, worlds = _values("generalist_mover_term.yaml")
+    control_agent, control_trainer, control_worlds = _values("generalist_more_epochs.yaml")
+    assert worlds == control_worlds == _values("generalist.yaml")[2]
+    assert agent == control_agent and agent.history_length == 16
+    assert trainer.mover_penalty > 0 and control_trainer.mover_penalty == 0
+    assert {f for f, v in vars(trainer).items() if getattr(control_trainer, f) != v} == {"mover_penalty"}
+    assert trainer.init_from == "generalist/{agent}"
