@@ -28,6 +28,7 @@ def test_blind_movers_move_the_same_whatever_the_robot_does_until_it_is_touched(
             break
 
 
+@pytest.mark.slow
 def test_what_the_planner_knows_of_the_movers_decides_episode_0_of_test4():
     """Episode 0 of test4 (reset seed 20000): knowing where the movers will be reaches the goal; planning with
     a snapshot of where they are is run into (docs/moving_obstacles.md, "What a planner that knows the movers
