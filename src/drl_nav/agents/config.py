@@ -156,8 +156,8 @@ class TrainerConfig:
     mover_horizon: float = 2.0
     """How far ahead the mover term looks, s."""
     mover_clearance: float = 0.3
-    """Gap the mover term asks a mover's closest approach to keep from the footprint, m (a box counts as the
-    disc round it)."""
+    """Gap from the footprint within which a mover counts for the mover term, m (a box counts as the disc round
+    it)."""
     noise_free_episodes: float = 0.0
     """Share of training episodes (after ``start_steps``) that the policy plays without exploration noise, each
     episode drawn from the exploration generator: the replay then holds what the deterministic policy does,

@@ -56,7 +56,7 @@ class TrainingReward:
     mover_horizon: float = 2.0
     """s: how far ahead the mover term looks."""
     mover_clearance: float = 0.3
-    """m beyond the footprint (and the disc round a mover) that a mover's closest approach must keep."""
+    """m between the footprint and the disc round a mover within which the mover counts."""
     stall_steps: int = 0
     """A training episode in which the robot has stood still (state v below 1 % of v_max, |omega| below 2.5 % of
     omega_max) for this many consecutive steps ends there, terminated, with reward -stall_penalty (0 = off;
