@@ -48,8 +48,8 @@ FAR = 1.0e6  # where the twin's robot stands: out of every mover's way
 
 
 def mover_future(world: str, seed: int, ticks: int) -> np.ndarray:
-    """``(ticks + 1, n, 5)`` mover shapes (cx, cy, hx, hy, r) from the reset of ``seed`` on: index t is the
-    shapes after t ticks of the episode (its first, the reset's, included in none)."""
+    """``(ticks + 1, n, 5)`` mover shapes (cx, cy, hx, hy, r) of the episode of reset ``seed``: index t holds
+    them after t ticks of motion (index 0: as the reset placed them)."""
     twin = NavEnv.from_world(world)
     twin.reset(seed=seed)
     movers = twin.simulator.movers
