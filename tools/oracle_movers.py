@@ -39,6 +39,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
 
+from drl_nav.cli import non_negative_float, positive_float, positive_int  # noqa: E402
 from drl_nav.config import UserError  # noqa: E402
 from drl_nav.env import NavEnv  # noqa: E402
 from drl_nav.env.path_distance import PathDistance  # noqa: E402
@@ -204,21 +205,14 @@ def play(world: str, predict: str, episodes: int, horizon_s: float, margin: floa
             "collision_rate": counts.get("collision", 0) / episodes}
 
 
-def positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError("must be at least 1, got %d" % value)
-    return value
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--world", default="test4")
     parser.add_argument("--predict", choices=PREDICTIONS, default="future", help="what the planner knows of the movers")
     parser.add_argument("--episodes", type=positive_int, default=100)
-    parser.add_argument("--horizon", type=float, default=3.0, help="plan length, s")
-    parser.add_argument("--margin", type=float, default=0.05, help="clearance a plan keeps, m")
-    parser.add_argument("--spread", type=float, default=0.0,
+    parser.add_argument("--horizon", type=positive_float, default=3.0, help="plan length, s")
+    parser.add_argument("--margin", type=non_negative_float, default=0.05, help="clearance a plan keeps, m")
+    parser.add_argument("--spread", type=non_negative_float, default=0.0,
                         help="with velocity or snapshot: each predicted mover grows by this much per second ahead, m/s")
     parser.add_argument("--out", help="write the figures as JSON here")
     args = parser.parse_args()
