@@ -12,7 +12,8 @@ from static_reference import REFERENCE_PATH, record_static_run
 
 from drl_nav.config import ConfigError
 from drl_nav.sim import RayCaster, ResetError, SimConfig, Simulator, World, WorldFileError, _raycast_c
-from drl_nav.sim.movers import MoversConfig, _pair_hits
+from drl_nav.sim.mover_config import MoversConfig
+from drl_nav.sim.movers import _pair_hits
 from drl_nav.sim.raycast import cast_shapes_numpy
 
 ROOM = """image: room.pgm

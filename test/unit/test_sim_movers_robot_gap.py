@@ -8,7 +8,7 @@ from test_sim_movers import room
 from test_sim_movers_spec import BACKENDS, use_backend
 
 from drl_nav.sim import Simulator, World, WorldFileError
-from drl_nav.sim.movers import MoversConfig
+from drl_nav.sim.mover_config import MoversConfig
 from drl_nav.sim.types import Pose2D
 
 DISC = "\n    shape: disc\n    radius_range: [0.2, 0.2]\n    clearance: 0.0"

@@ -12,7 +12,7 @@ from geometry_msgs.msg import Vector3
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..sim.movers import DISPLAY_RGBA, MoverState
+from ..sim.mover_config import DISPLAY_RGBA, MoverState
 from .conversions import yaw_to_quaternion
 
 MARKER_NAMESPACE = "movers"

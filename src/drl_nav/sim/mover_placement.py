@@ -9,17 +9,8 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .movers import (
-    _PATROL,
-    MIXED,
-    MOTIONS,
-    MoverPlacementError,
-    MoversConfig,
-    MovingObstacles,
-    Region,
-    StaticObstacles,
-    _pair_hits,
-)
+from .mover_config import _PATROL, MIXED, MOTIONS, MoverPlacementError, MoversConfig, Region
+from .movers import MovingObstacles, StaticObstacles, _pair_hits
 
 PLACEMENT_TRIES = 300
 """Positions tried per mover (and per patrol waypoint) before placement gives up."""

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..config import ConfigError
 from .config import SimConfig
-from .movers import DISPLAY_RGBA, MoverState
+from .mover_config import DISPLAY_RGBA, MoverState
 from .occupancy import UNKNOWN
 from .simulator import Simulator
 from .types import Scan
@@ -220,7 +220,7 @@ def _draw_map(canvas: _Canvas, sim: Simulator) -> None:
 
 
 def mover_colour(shape: str) -> Tuple[int, int, int]:
-    """BGR colour of a mover shape (:data:`drl_nav.sim.movers.DISPLAY_RGBA`)."""
+    """BGR colour of a mover shape (:data:`drl_nav.sim.mover_config.DISPLAY_RGBA`)."""
     r, g, b = DISPLAY_RGBA[shape][:3]
     return int(round(255 * b)), int(round(255 * g)), int(round(255 * r))
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
-from .movers import MoversConfig
+from .mover_config import MoversConfig
 
 Region = Tuple[float, float, float, float]
 
@@ -57,7 +57,7 @@ class Scenario:
     """Episode step limit (agent actions); reaching it truncates the episode."""
     boxes: BoxesConfig = field(default_factory=BoxesConfig)
     movers: MoversConfig = field(default_factory=MoversConfig)
-    """Moving obstacles (:mod:`drl_nav.sim.movers`); none by default."""
+    """Moving obstacles (:class:`drl_nav.sim.mover_config.MoversConfig`); none by default."""
 
     def __post_init__(self) -> None:
         for name in ("spawn_region", "goal_region"):

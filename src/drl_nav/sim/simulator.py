@@ -15,8 +15,9 @@ import numpy as np
 from ..config import UserError
 from .config import SimConfig
 from .geometry import disc_clearance, distance_to_blocked, inflate, rasterise_boxes, same_component
+from .mover_config import MoverPlacementError, MoverState
 from .mover_placement import place_movers
-from .movers import MoverPlacementError, MoverState, MovingObstacles, StaticObstacles
+from .movers import MovingObstacles, StaticObstacles
 from .occupancy import OCCUPIED, OccupancyGrid
 from .raycast import RayCaster
 from .types import Box, Pose2D, Scan, Twist2D

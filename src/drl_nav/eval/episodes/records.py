@@ -55,7 +55,7 @@ class EpisodeRecord:
     bag: Optional[str] = None
     """Path of the episode's rosbag, if one was recorded."""
     movers: Tuple[Any, ...] = ()
-    """The episode's movers at the reset (:class:`drl_nav.sim.movers.MoverState`), for drawing them."""
+    """The episode's movers at the reset (:class:`drl_nav.sim.mover_config.MoverState`), for drawing them."""
     mover_xy: Optional[np.ndarray] = field(default=None, repr=False)
     """Mover centres after the reset and after every step, ``(steps + 1, movers, 2)`` m; None without movers."""
 

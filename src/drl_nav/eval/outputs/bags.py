@@ -210,7 +210,7 @@ class _Messages:
 
     def mover_markers(self, states: Any, seconds: float) -> Any:
         """One CYLINDER (disc) or CUBE (box) marker per mover, as drl_nav.ros.mover_msgs draws them."""
-        from ...sim.movers import DISPLAY_RGBA
+        from ...sim.mover_config import DISPLAY_RGBA
 
         t = self.t
         markers = []

@@ -18,7 +18,7 @@ import numpy as np
 
 from ...config import ConfigError, config_to_dict
 from ..geometry import inflate
-from ..movers import MoversConfig
+from ..mover_config import MoversConfig
 from ..occupancy import FREE, OCCUPIED, OccupancyGrid
 from ..scenario import BoxesConfig, Scenario
 from ..world import World
