@@ -34,7 +34,7 @@ def test_train_launch_resumes_from_last_pt(roscore, tmp_path):
     assert int(two[1]["env_steps"]) >= 2 * 2100 and int(two[1]["env_steps"]) > int(one[0]["env_steps"])
     assert int(two[1]["updates"]) > int(one[0]["updates"])  # updates continue (the random start is not redone)
     assert all(r["select_success_rate"] not in ("", "nan") for r in two)
-    from drl_nav.agents.learning_core import best_row
+    from drl_nav.agents.run_selection import best_row
 
     best = load_checkpoint(str(out / "checkpoints" / "best.pt"))["extra"]
     assert str(best["epoch"]) == best_row(two)["epoch"]

@@ -9,8 +9,9 @@ It owns what a training run is apart from where its transitions come from:
   - the updates (:meth:`LearningCore.add_transition` stores a transition and runs the due updates);
   - the log row of an epoch (columns :data:`drl_nav.agents.runlog.LOG_COLUMNS`, plus ``success_<family>`` when
     the evaluation episodes name their world family);
-  - best.pt selection (:func:`selection_score`) and the checkpoints: ``last.pt`` holds the learner, the replay
-    buffer, both generators, the counters and the rows, so that :meth:`LearningCore.resume` continues exactly.
+  - best.pt selection (:mod:`drl_nav.agents.run_selection`) and the checkpoints: ``last.pt`` holds the learner,
+    the replay buffer, both generators, the counters and the rows, so that :meth:`LearningCore.resume` continues
+    exactly (what a resume may change: :mod:`drl_nav.agents.resume_check`).
 
 A driver calls :meth:`begin_epoch`, then for each env step :meth:`explore` and :meth:`add_transition` (and
 :meth:`end_training_episode` when an episode ends), then :meth:`end_epoch_training`, plays the evaluation and
@@ -21,7 +22,6 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import math
 import os
 import time
 import warnings
@@ -44,20 +44,14 @@ from drl_nav.agents.config import AgentConfig, TrainerConfig
 from drl_nav.agents.cpu import available_cores
 from drl_nav.agents.policy import HistoryPolicy
 from drl_nav.agents.replay import SequenceReplayBuffer
+from drl_nav.agents.resume_check import resume_differences
 from drl_nav.agents.rollout import EvalResult, evaluate
+from drl_nav.agents.run_selection import selection_score
 from drl_nav.agents.runlog import rates, read_config_yaml, write_config_yaml, write_log_csv
 from drl_nav.agents.td3 import TD3, Batch, TrainStats
 from drl_nav.checkpoint_paths import resolve_checkpoint
 from drl_nav.config import config_to_dict
 from drl_nav.package_files import shipped_dir
-
-RESUMABLE_CHANGES = ("epochs", "progress", "torch_threads", "select_episodes", "select_seed", "async_evaluation")
-"""Trainer fields that may differ between a run and its resumption (none of them changes what is trained, but
-another ``torch_threads`` changes the last bits of torch's sums, so such a resume warns)."""
-RESUMABLE_EXTRA = ("commit", "commits", "init_checkpoint", "env_overrides")
-"""Sections of the run's config beside ``agent`` and ``trainer`` that a resumption may change: the code's commit,
-the warm start (read from last.pt, not again), and the recipe's ``env:`` overrides (their effect is in ``env``
-and ``sim``, which must match, as must the world or ``worlds:`` mix)."""
 
 
 class TrainingWarning(UserWarning):
@@ -331,16 +325,9 @@ class LearningCore:
         if state is None or replay is None:
             raise CheckpointError("checkpoint %s: no trainer and replay state to resume from (saved with "
                                   "save_replay=False, or by an older online trainer?)" % path)
-        # Resuming exactly needs the same hyperparameters; only the number of epochs and display may change.
-        wrong = _differences("agent", config_to_dict(self.agent_config), payload.get("config", {}), (),
-                             config_to_dict(AgentConfig(agent=self.agent_config.agent)))
-        wrong += _differences("trainer", config_to_dict(self.config), state["config"], RESUMABLE_CHANGES,
-                              config_to_dict(TrainerConfig()))
         stored = state.get("run_config")  # absent from checkpoints of older versions: not compared
-        if stored is not None:
-            current = self.read_stored_config(stored) if self.read_stored_config else stored
-            wrong += _nested_differences("", _without(self._run_config(), RESUMABLE_EXTRA),
-                                         _without(current, RESUMABLE_EXTRA))
+        wrong = resume_differences(self.agent_config, self.config, self._run_config(), payload.get("config", {}),
+                                   state["config"], stored, self.read_stored_config)
         threads = state["config"].get("torch_threads", self.config.torch_threads)
         if threads != self.config.torch_threads:
             warnings.warn("resuming %s with trainer.torch_threads = %d where it trained with %d: torch splits its sums "
@@ -406,71 +393,5 @@ def warn_if_oversubscribed(trainer_config: TrainerConfig) -> None:
                       % (trainer_config.torch_threads, cores, cores), TrainingWarning, stacklevel=4)
 
 
-def selection_score(row: Mapping[str, Any]) -> float:
-    """Order of epochs for best.pt: success rate first, then mean return (|return| < 1e6 for any episode); on the
-    selection episodes when the row has them, else on R_epoch's."""
-    if has_selection(row):
-        return float(row["select_success_rate"]) * 1e7 + float(row["select_return"])
-    return float(row["success_rate"]) * 1e7 + float(row["R_epoch"])
-
-
-def has_selection(row: Mapping[str, Any]) -> bool:
-    """True when ``row`` (numbers, or the strings of a read log.csv) was scored on selection episodes."""
-    try:
-        return not math.isnan(float(row.get("select_success_rate", "nan")))
-    except (TypeError, ValueError):
-        return False
-
-
-def best_row(rows: List[Mapping[str, Any]]) -> Mapping[str, Any]:
-    """The epoch whose checkpoint is best.pt: the best-scoring row among those scored like the last one (a run
-    resumed with selection episodes, from epochs without, chose its best afresh)."""
-    scored_alike = [r for r in rows if has_selection(r) == has_selection(rows[-1])]
-    return max(scored_alike, key=selection_score)
-
-
 def _mean(values: List[float]) -> float:
     return float(np.mean(values)) if values else float("nan")
-
-
-def _differences(section: str, expected: Mapping[str, Any], found: Mapping[str, Any], allowed: tuple,
-                 defaults: Mapping[str, Any] = None) -> list:
-    """Fields that differ; a field missing from an older checkpoint matches if the run leaves it at its default."""
-    defaults = defaults or {}
-    return ["%s.%s expected %r found %r" % (section, key, value, found.get(key))
-            for key, value in expected.items()
-            if key not in allowed and found.get(key, defaults.get(key, object())) != value]
-
-
-def _without(config: Mapping[str, Any], keys: tuple) -> Dict[str, Any]:
-    return {key: value for key, value in config.items() if key not in keys}
-
-
-def _nested_differences(prefix: str, expected: Any, found: Any) -> list:
-    """``env.max_steps expected 50 found 500`` for every leaf where two config trees differ."""
-    if isinstance(expected, Mapping) and isinstance(found, Mapping):
-        wrong = []
-        for key in list(expected) + [k for k in found if k not in expected]:
-            wrong += _nested_differences("%s%s." % (prefix, key), expected.get(key, _ABSENT), found.get(key, _ABSENT))
-        return wrong
-    if _plain(expected) == _plain(found):
-        return []
-    shown = ["(absent)" if value is _ABSENT else "{...}" if isinstance(value, Mapping) else _short(repr(_plain(value)))
-             for value in (expected, found)]
-    return ["%s expected %s found %s" % (prefix[:-1], shown[0], shown[1])]
-
-
-_ABSENT = object()
-
-
-def _short(text: str, limit: int = 60) -> str:
-    return text if len(text) <= limit else text[:limit - 3] + "..."
-
-
-def _plain(value: Any) -> Any:
-    """Tuples as lists, so that a config read back from a checkpoint compares equal to the one in memory."""
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    return value

@@ -26,17 +26,10 @@ from typing import Any, Callable, Dict, List, Mapping, Optional
 
 from drl_nav.agents.config import AgentConfig, TrainerConfig
 from drl_nav.agents.cpu import cpu_settings
-from drl_nav.agents.learning_core import (  # noqa: F401  (re-exported: the trainer's public names)
-    RESUMABLE_CHANGES,
-    LearningCore,
-    TrainingWarning,
-    best_row,
-    has_selection,
-    play_evaluation,
-    selection_score,
-    warn_if_no_updates,
-)
+from drl_nav.agents.learning_core import LearningCore, TrainingWarning, play_evaluation, warn_if_no_updates  # noqa: F401  (re-exported)
 from drl_nav.agents.replay import SequenceReplayBuffer
+from drl_nav.agents.resume_check import RESUMABLE_CHANGES  # noqa: F401  (re-exported)
+from drl_nav.agents.run_selection import best_row, has_selection, selection_score  # noqa: F401  (re-exported)
 from drl_nav.agents.runlog import ProgressBar
 from drl_nav.agents.td3 import TD3
 from drl_nav.config import UserError
