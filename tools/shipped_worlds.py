@@ -81,6 +81,19 @@ class WorldSpec:
     """Narrowest gap allowed between two obstacles that do not touch, m (design rule: :func:`narrow_gaps`)."""
 
 
+def random_10x10_scenario() -> Dict[str, Any]:
+    """The ``scenario:`` of the paper's 10 x 10 m worlds: random start and goal anywhere, 2 m apart at least,
+    5 random boxes."""
+    return {
+        "spawn_region": [0.5, 0.5, 9.5, 9.5],
+        "goal_region": [0.5, 0.5, 9.5, 9.5],
+        "min_goal_distance": 2.0,
+        # 30 s at 0.1 s per action: a 10 x 10 m crossing (<= ~14 m with detours) at >= 0.5 m/s fits.
+        "max_steps": 300,
+        "boxes": {"count": 5, "size_range": [0.3, 0.8], "region": [0.5, 0.5, 9.5, 9.5], "clearance": 0.5},
+    }
+
+
 def train_world() -> WorldSpec:
     obstacles = outer_walls(10, 10) + [
         # A wall across the middle with a 1.5 m doorway (x 3.5-5) and open ground past its right end.
@@ -96,14 +109,7 @@ def train_world() -> WorldSpec:
         block(2, 7),
         block(5, 7),
     ]
-    scenario = {
-        "spawn_region": [0.5, 0.5, 9.5, 9.5],
-        "goal_region": [0.5, 0.5, 9.5, 9.5],
-        "min_goal_distance": 2.0,
-        # 30 s at 0.1 s per action: a 10 x 10 m crossing (<= ~14 m with detours) at >= 0.5 m/s fits.
-        "max_steps": 300,
-        "boxes": {"count": 5, "size_range": [0.3, 0.8], "region": [0.5, 0.5, 9.5, 9.5], "clearance": 0.5},
-    }
+    scenario = random_10x10_scenario()
     return WorldSpec(
         "train",
         "Training world, 10 x 10 m: open ground, single blocks, a doorway and a passage between walls; "
@@ -124,13 +130,7 @@ def test1_world() -> WorldSpec:
         block(7, 2),
         block(2, 7),
     ]
-    scenario = {
-        "spawn_region": [0.5, 0.5, 9.5, 9.5],
-        "goal_region": [0.5, 0.5, 9.5, 9.5],
-        "min_goal_distance": 2.0,
-        "max_steps": 300,
-        "boxes": {"count": 5, "size_range": [0.3, 0.8], "region": [0.5, 0.5, 9.5, 9.5], "clearance": 0.5},
-    }
+    scenario = random_10x10_scenario()
     return WorldSpec(
         "test1",
         "Test world I, 10 x 10 m: a different layout of walls and blocks; random start, goal and 5 boxes.",
@@ -239,18 +239,22 @@ def test3_world() -> WorldSpec:
     )
 
 
-def test4_world() -> WorldSpec:
-    spec = test1_world()
-    spec.scenario["movers"] = {
-        "count": 5, "shape": "mixed", "radius_range": [0.15, 0.3], "size_range": [0.3, 0.6],
-        "speed_range": [0.2, 0.6], "motion": "mixed", "region": [0.5, 0.5, 9.5, 9.5],
+def with_movers(base: WorldSpec, name: str, description: str, count: int, speed_range: List[float]) -> WorldSpec:
+    """``base`` (layout, starts, goals, boxes) with ``count`` mixed movers anywhere inside its 10 x 10 m."""
+    scenario = dict(base.scenario)
+    scenario["movers"] = {
+        "count": count, "shape": "mixed", "radius_range": [0.15, 0.3], "size_range": [0.3, 0.6],
+        "speed_range": speed_range, "motion": "mixed", "region": [0.5, 0.5, 9.5, 9.5],
     }
-    return WorldSpec(
-        "test4",
+    return WorldSpec(name, description, base.width, base.height, base.obstacles, scenario, min_gap=base.min_gap)
+
+
+def test4_world() -> WorldSpec:
+    return with_movers(
+        test1_world(), "test4",
         "Test world IV, 10 x 10 m: test world I's layout, random start, goal and 5 boxes, and 5 moving "
         "obstacles (discs and boxes, 0.2-0.6 m/s; bouncing, patrolling or random-walking).",
-        10, 10, spec.obstacles, spec.scenario,
-    )
+        5, [0.2, 0.6])
 
 
 def crossing_world() -> WorldSpec:
@@ -283,17 +287,11 @@ def crossing_world() -> WorldSpec:
 
 
 def train_movers_world() -> WorldSpec:
-    spec = train_world()
-    spec.scenario["movers"] = {
-        "count": 4, "shape": "mixed", "radius_range": [0.15, 0.3], "size_range": [0.3, 0.6],
-        "speed_range": [0.1, 0.6], "motion": "mixed", "region": [0.5, 0.5, 9.5, 9.5],
-    }
-    return WorldSpec(
-        "train_movers",
+    return with_movers(
+        train_world(), "train_movers",
         "Training world with movers, 10 x 10 m: the training world, its random start, goal and 5 boxes, and "
         "4 moving obstacles (discs and boxes, 0.1-0.6 m/s; bouncing, patrolling or random-walking).",
-        10, 10, spec.obstacles, spec.scenario, min_gap=spec.min_gap,
-    )
+        4, [0.1, 0.6])
 
 
 REACTIVE_GAP = 0.3
