@@ -1,7 +1,7 @@
 """Plain data of the ``gazebo_env`` core -> its messages (NavState, EpisodeResult, rviz markers, path)."""
 from __future__ import annotations
 
-from typing import Sequence, Tuple
+from typing import NamedTuple, Optional, Sequence, Tuple
 
 import rospy
 from geometry_msgs.msg import PoseStamped
@@ -17,6 +17,41 @@ STATUS_HEIGHT_M = 0.4
 STATUS_OFFSET_M = 0.8
 """How far north of the robot's centre the status text's centre sits, m (beyond the footprint and the two
 lines' half height)."""
+STATUS_CHAR_WIDTH = 0.6
+"""Width of one character of rviz's text, as a fraction of the text's height (its font, measured on screen)."""
+
+
+class MapBounds(NamedTuple):
+    """The map's extent in its frame, m (an OccupancyGrid's origin and size, origin not rotated)."""
+
+    x_min: float
+    y_min: float
+    x_max: float
+    y_max: float
+
+
+def map_bounds_msg(msg) -> MapBounds:
+    """The extent of a ``nav_msgs/OccupancyGrid`` (its origin's yaw is taken as 0, as map_server writes it)."""
+    info = msg.info
+    x0, y0 = info.origin.position.x, info.origin.position.y
+    return MapBounds(x0, y0, x0 + info.width * info.resolution, y0 + info.height * info.resolution)
+
+
+def status_anchor(x: float, y: float, text: str, bounds: Optional[MapBounds]) -> Tuple[float, float]:
+    """Centre of the status text: north of the robot at (x, y), shifted along x to stay inside the map and
+    put south of the robot where the map's north edge leaves no room; (x, y + offset) without bounds."""
+    anchor_y = y + STATUS_OFFSET_M
+    if bounds is None:
+        return x, anchor_y
+    half_width = 0.5 * STATUS_CHAR_WIDTH * STATUS_HEIGHT_M * max(len(line) for line in text.splitlines())
+    half_height = 0.5 * STATUS_HEIGHT_M * len(text.splitlines())
+    if bounds.x_max - bounds.x_min <= 2.0 * half_width:
+        anchor_x = 0.5 * (bounds.x_min + bounds.x_max)
+    else:
+        anchor_x = min(max(x, bounds.x_min + half_width), bounds.x_max - half_width)
+    if anchor_y + half_height > bounds.y_max:
+        anchor_y = y - STATUS_OFFSET_M
+    return anchor_x, anchor_y
 
 
 def ros_time(stamp_ns: int) -> rospy.Time:
@@ -91,9 +126,10 @@ def path_msg(poses: Sequence, stamps: Sequence[int], frame_id: str) -> Path:
     return path
 
 
-def status_marker_msg(data: NavStateData, frame_id: str) -> Marker:
-    """Text just north of the robot (clear of it in the top-down view), two short lines (one long line was
-    wider than a 10 m map): episode, step and outcome; measured v and omega, reward."""
+def status_marker_msg(data: NavStateData, frame_id: str, bounds: Optional[MapBounds] = None) -> Marker:
+    """Text just north of the robot (clear of it in the top-down view), two short lines: episode, step and
+    outcome; measured v and omega, reward. With the map's ``bounds`` it stays inside the map
+    (:func:`status_anchor`)."""
     marker = Marker()
     marker.header.stamp = ros_time(data.stamp)
     marker.header.frame_id = frame_id
@@ -101,12 +137,11 @@ def status_marker_msg(data: NavStateData, frame_id: str) -> Marker:
     marker.id = 0
     marker.type = Marker.TEXT_VIEW_FACING
     marker.action = Marker.ADD
-    marker.pose.position.x = data.pose.x
-    marker.pose.position.y = data.pose.y + STATUS_OFFSET_M
+    marker.text = "ep %d  step %d  %s\nv %.2f m/s  w %+.2f rad/s  r %+.2f" % (
+        data.episode, data.step, data.outcome, data.twist.v, data.twist.omega, data.reward)
+    marker.pose.position.x, marker.pose.position.y = status_anchor(data.pose.x, data.pose.y, marker.text, bounds)
     marker.pose.position.z = 0.6
     marker.pose.orientation.w = 1.0
     marker.scale.z = STATUS_HEIGHT_M
     marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
-    marker.text = "ep %d  step %d  %s\nv %.2f m/s  w %+.2f rad/s  r %+.2f" % (
-        data.episode, data.step, data.outcome, data.twist.v, data.twist.omega, data.reward)
     return marker

@@ -14,7 +14,7 @@ from typing import Optional
 
 import rospy
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Odometry, Path
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rospy.numpy_msg import numpy_msg
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker
@@ -34,7 +34,15 @@ from .env_core import (
     NavStateData,
     WallThrottle,
 )
-from .env_msgs import episode_result_msg, fill_nav_state, goal_marker_msg, path_msg, status_marker_msg
+from .env_msgs import (
+    MapBounds,
+    episode_result_msg,
+    fill_nav_state,
+    goal_marker_msg,
+    map_bounds_msg,
+    path_msg,
+    status_marker_msg,
+)
 from .env_sync import centre_float32_scan
 from .params import private_params
 from .readiness import ReadyWaiter, wait_until_subscribed
@@ -79,6 +87,7 @@ class GazeboEnvNode(EnvOutputs):
         self._waiting: Optional[str] = None
         self._waiting_since = 0.0
         self._reset_answered = 0.0
+        self._map_bounds: Optional[MapBounds] = None
         # Latched: an agent that connects late still gets the state it has to answer (lockstep).
         self.state_pub = rospy.Publisher("nav_state", NavState, queue_size=1, latch=True)
         self.result_pub = rospy.Publisher("episode_result", EpisodeResult, queue_size=10)
@@ -100,10 +109,15 @@ class GazeboEnvNode(EnvOutputs):
             rospy.Subscriber("goal", PoseStamped, self._on_goal, queue_size=5),
             rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_goal, queue_size=5),
         ]
+        if config.text_marker:
+            self._map_sub = rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
         with self._lock:
             self.core.start()
 
     # ----------------------------------------------------------------- callbacks
+    def _on_map(self, msg) -> None:
+        self._map_bounds = map_bounds_msg(msg)
+
     def _on_scan(self, msg) -> None:
         scan = centre_float32_scan(conv.msg_to_scan(msg))
         with self._lock:
@@ -171,7 +185,7 @@ class GazeboEnvNode(EnvOutputs):
         if always or self.path_pub.get_num_connections() > 0:
             self.path_pub.publish(path_msg(self._path_poses, self._path_stamps, frame))
         if self.config.text_marker and self.status_pub.get_num_connections() > 0:
-            self.status_pub.publish(status_marker_msg(data, frame))
+            self.status_pub.publish(status_marker_msg(data, frame, self._map_bounds))
 
     # ----------------------------------------------------------------- main thread: resets, status
     def spin(self) -> None:
@@ -293,6 +307,8 @@ def main() -> None:
       contact since the previous state.
       agent_ready (std_msgs/String, latched; only with ~wait_for_agent): the agent can act; the first
       reset waits for it.
+      map (nav_msgs/OccupancyGrid, latched; optional, only with ~text_marker): keeps the status text
+      inside the map.
     Publishes:
       nav_state (drl_nav/NavState, latched): step 0 (reward 0, outcome running) at each episode start,
         then one per control period. An agent answers each state that is neither terminated nor
