@@ -111,16 +111,27 @@ def test_no_episode_before_the_agent_is_ready_on_a_loaded_cpu(roscore):
 
 @pytest.mark.slow
 def test_first_realtime_episode_takes_the_steps_of_the_later_identical_ones(roscore):
-    """test2 has one fixed start and goal: every episode is the same, the first one included (291 vs 252 before)."""
-    launch = roscore.launch("test.launch", dict(world="test2", model=shipped_model(), episodes=2,
-                                                real_time_factor=2))
-    assert wait_for_end(launch, roscore, 120) == 0
-    found = results(launch.output())
-    assert len(found) == 2, launch.output()[-3000:]
-    # Equal on an idle machine (252 and 252 at factors 1 and 2). Realtime on a loaded, shared CPU can shift any
-    # episode by a step (252 and 253 seen under a load average of 12); the start-up skew was 34 to 39 steps.
-    assert found[0][1] == found[1][1] and abs(found[0][2] - found[1][2]) <= 2, found  # outcome, steps
-    assert found[0][4] == pytest.approx(found[1][4], abs=0.2), found  # path length, m
+    """test2 has one fixed start and goal: every episode is the same, the first one included (291 vs 252 before).
+
+    Equal on an idle machine (252 and 252 at factors 1 and 2). Realtime on a loaded, shared CPU can shift any
+    episode by a step (252 and 253 seen under a load average of 12), and a load spike can make the agent miss
+    several control periods in one episode (252 then 351 seen in CI), which no launch can prevent. The start-up
+    skew was systematic (34 to 39 steps in every launch), so up to three launches are tried: the skew fails
+    all of them, a spike only the launch it hit."""
+    model = shipped_model()
+    attempts = []
+    for attempt in range(3):
+        launch = roscore.launch("test.launch", dict(world="test2", model=model, episodes=2, real_time_factor=2),
+                                name="realtime_%d" % attempt)
+        assert wait_for_end(launch, roscore, 120) == 0
+        found = results(launch.output())
+        assert len(found) == 2, launch.output()[-3000:]
+        attempts.append(found)
+        first, second = found
+        if first[1] == second[1] and abs(first[2] - second[2]) <= 2:  # outcome, steps
+            assert first[4] == pytest.approx(second[4], abs=0.2), found  # path length, m
+            return
+    raise AssertionError("the first episode differed from the second in all three launches: %s" % attempts)
 
 
 def test_real_time_factor_0_runs_lockstep_and_the_bag_names_are_resolved(roscore, tmp_path, gru_att_model):
