@@ -28,6 +28,7 @@
   <arg name="v_max" default="" doc="Largest forward speed, m/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="control_period" default="" doc="Sim time between two control steps, s, shared by every node (robot_limits); empty = the default."/>
+  <arg name="global_path" default="false" doc="Steer the agent at a waypoint 2 m along a global route over the world's map (laser marks included) instead of straight at the goal, as a global planner does for a local one; the state stays the paper's 24 values; the route is robot/global_plan (docs/global_path.md)."/>
   <arg name="bag_dir" default="drl_nav_bags" doc="Folder of the bags of record:=true, created if missing (no shell involved); a relative path is relative to ROS_HOME (~/.ros by default)."/>
 
   <include file="$(find drl_nav)/launch/env.launch">
@@ -48,6 +49,7 @@
     <arg name="v_max" value="$(arg v_max)"/>
     <arg name="omega_max" value="$(arg omega_max)"/>
     <arg name="control_period" value="$(arg control_period)"/>
+    <arg name="global_path" value="$(arg global_path)"/>
     <arg name="wait_for_subscribers" value="$(eval '[recorder]' if arg('record') else '[]')"/>
   </include>
 
@@ -71,6 +73,6 @@
   <node if="$(arg record)" pkg="drl_nav" type="bag_recorder" name="recorder" output="screen" clear_params="true">
     <param name="bag_dir" value="$(arg bag_dir)"/>
     <param name="prefix" value="$(eval arg('agent') or (arg('model').rstrip('/').split('/')[-1].replace('.pt', '') if arg('model') else 'gru_attention_td3'))"/>
-    <rosparam param="topics" subst_value="true">[scan, odom, $(arg robot)/cmd_vel, /tf, /tf_static, $(arg robot)/nav_state, $(arg robot)/episode_result, goal, map, /clock, movers, movers/ground_truth]</rosparam>
+    <rosparam param="topics" subst_value="true">[scan, odom, $(arg robot)/cmd_vel, /tf, /tf_static, $(arg robot)/nav_state, $(arg robot)/episode_result, goal, map, /clock, movers, movers/ground_truth, $(arg robot)/global_plan]</rosparam>
   </node>
 </launch>

@@ -137,6 +137,9 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    from .eval.suites.registry import global_path_from_cli
+
+    global_path_from_cli(args)  # --lookahead without --global-path is refused before anything runs
     if args.suite:
         from .eval.suites.registry import suite_from_cli
 
@@ -146,7 +149,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     models = [m for group in args.model for m in group.split(",") if m]
     evaluate(models, worlds=args.world, episodes=args.episodes, seed=args.seed, noise_std=args.noise_std,
              dropout=args.dropout, record_bags=args.record_bags, out=args.out, baseline=not args.no_baseline,
-             noise_sweep_episodes=args.noise_sweep, progress=not args.no_progress, ros=args.ros, jobs=args.jobs)
+             noise_sweep_episodes=args.noise_sweep, progress=not args.no_progress, ros=args.ros, jobs=args.jobs,
+             global_path=global_path_from_cli(args))
     print("Report, figures and metrics: %s" % args.out)
     return 0
 
@@ -349,6 +353,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="--suite barn: all (default), train, validation (the named split), or indices like 1,5,10-20")
     ev.add_argument("--runs", type=positive_int, default=None,
                     help="--suite: runs per world (barn default 2: nominal + one with 0.02 m laser noise)")
+    ev.add_argument("--global-path", action="store_true",
+                    help="steer every agent to a waypoint on a global route over the world's map (a costmap-style "
+                         "planner, laser marks included) instead of straight to the goal; the state stays the "
+                         "paper's 24 values (docs/global_path.md)")
+    ev.add_argument("--lookahead", type=positive_float, default=None, metavar="M",
+                    help="--global-path: the waypoint's distance along the route, m (default 2.0)")
     ev.add_argument("--footprint-radius", type=float, default=None,
                     help="--suite: robot footprint radius, m (default: the robot's 0.25; a Jackal: 0.33)")
     ev.add_argument("--out", required=True,

@@ -11,9 +11,11 @@ import pytest
 
 from drl_nav.agents.config import AgentConfig, TrainerConfig
 from drl_nav.env.config import EnvConfig, RewardConfig
+from drl_nav.env.global_path import GlobalPathConfig
 from drl_nav.sim.config import LaserConfig, RobotConfig, SimConfig
 
-CONFIGS = [AgentConfig, TrainerConfig, EnvConfig, RewardConfig, SimConfig, RobotConfig, LaserConfig]
+CONFIGS = [AgentConfig, TrainerConfig, EnvConfig, RewardConfig, GlobalPathConfig, SimConfig, RobotConfig,
+           LaserConfig]
 EXPERIMENT_HISTORY = re.compile(r"\bwas tried\b|\btried\b.*\bgave\b|\d+ / \d+ %|\d+ and \d+ %|held-out|\bseeds? \d")
 
 

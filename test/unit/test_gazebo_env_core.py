@@ -268,3 +268,46 @@ def test_bad_inputs_warn_and_never_raise():
     keys = {key for key, _ in recorder.warnings}
     assert {"odom_not_finite", "goal_not_finite", "scan_geometry"} <= keys
     assert len(recorder.states) == 1
+
+
+def test_with_a_global_path_the_stream_matches_navenv_steered_the_same_way():
+    from drl_nav.env.global_path import GlobalPathConfig
+
+    world = World.load("test3")  # corridors with a dead end: the route and the goal's bearing differ
+    core, recorder = make_core(max_steps=20, first_seed=3, global_path=True)
+    core.on_map(world.grid)  # as the latched /map arrives
+    fake = FakeWorld(world, 3, core)
+
+    def actions(episode, step):
+        return [0.5, 0.3 if episode == 1 else -0.3]
+
+    run_lockstep(world, core, recorder, fake, actions, episodes=2)
+    guided = NavEnv(world, EnvConfig(max_steps=20), seed=3, global_path=GlobalPathConfig())
+    plain = NavEnv(world, EnvConfig(max_steps=20), seed=3)
+    expected, straight = [], []
+    for episode in (1, 2):
+        expected.append(guided.reset()[0])
+        straight.append(plain.reset()[0])
+        for step in range(20):
+            expected.append(guided.step(actions(episode, step))[0])
+            straight.append(plain.step(actions(episode, step))[0])
+    got = [s.state for s in recorder.states][:len(expected)]
+    np.testing.assert_allclose(np.array(got), np.array(expected), atol=1e-6)
+    assert not np.allclose(np.array(got)[:, -3], np.array(straight)[:, -3])  # the goal angle is the waypoint's
+    assert core.route is not None and core.route.goal == tuple(fake.sim.episode.goal)
+
+
+def test_a_global_path_without_a_map_warns_and_steers_at_the_goal():
+    world = World.load("train")
+    core, recorder = make_core(max_steps=5, first_seed=1, global_path=True)
+    fake = FakeWorld(world, 1, core)
+    run_lockstep(world, core, recorder, fake, lambda episode, step: [0.0, 0.0], episodes=1)
+    assert [key for key, _ in recorder.warnings] == ["no_map"]
+    assert core.route is None
+    env = NavEnv(world, EnvConfig(max_steps=5), seed=1)
+    np.testing.assert_allclose(recorder.states[0].state, env.reset()[0], atol=1e-6)
+
+
+def test_an_unknown_global_path_key_is_refused_with_the_keys():
+    with pytest.raises(ValueError, match="lookahed.*lookahead"):
+        GazeboEnvConfig(global_path=True, global_path_config={"lookahed": 3.0})

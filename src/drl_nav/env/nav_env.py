@@ -16,6 +16,7 @@ from ..config import ConfigError
 from ..sim import SimConfig, Simulator, Twist2D, World
 from .action import ACTION_SIZE, action_to_velocity
 from .config import EnvConfig
+from .global_path import GlobalPath, GlobalPathConfig
 from .overrides import apply_overrides
 from .state import state_size
 from .tracker import OUTCOME_RUNNING, EpisodeFinishedError, EpisodeTracker, StepResult
@@ -33,8 +34,13 @@ class NavEnv:
     action_size = ACTION_SIZE
 
     def __init__(self, world: World, config: EnvConfig = None, sim_config: SimConfig = None,
-                 seed: Optional[int] = 0) -> None:
+                 seed: Optional[int] = 0, global_path: Optional[GlobalPathConfig] = None) -> None:
         self.world = world
+        self.global_path_config = global_path
+        """With a config, every episode's state points at a global route's waypoint on the world's static map
+        (:mod:`drl_nav.env.global_path`) instead of at the goal; None: at the goal, as in the paper."""
+        self.global_path: Optional[GlobalPath] = None
+        """The current episode's route (with ``global_path_config``), else None."""
         self.config = config or EnvConfig()
         self.sim_config = sim_config or SimConfig()
         robot = self.sim_config.robot
@@ -52,7 +58,8 @@ class NavEnv:
 
     @classmethod
     def from_world(cls, world: Union[str, World], seed: Optional[int] = 0, config: EnvConfig = None,
-                   sim_config: SimConfig = None, **overrides: Any) -> NavEnv:
+                   sim_config: SimConfig = None, global_path: Optional[GlobalPathConfig] = None,
+                   **overrides: Any) -> NavEnv:
         """An env on a shipped world's name or a world YAML path (or a loaded :class:`World`).
 
         ``overrides`` set fields of the env or simulator configs by name, e.g. ``max_steps=50``,
@@ -61,14 +68,19 @@ class NavEnv:
         """
         loaded = world if isinstance(world, World) else World.load(world)
         env_config, sim = apply_overrides(config or EnvConfig(), sim_config or SimConfig(), overrides)
-        return cls(loaded, env_config, sim, seed=seed)
+        return cls(loaded, env_config, sim, seed=seed, global_path=global_path)
 
     def reset(self, seed: Optional[int] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
         """Start an episode (reseeding first if ``seed`` is given); returns the state and info."""
         episode = self.simulator.reset(seed)
         sim = self.simulator
         scan = sim.scan()
-        state = self.tracker.reset(scan, sim.pose, sim.twist, episode.goal)
+        waypoint = None
+        if self.global_path_config is not None:
+            self.global_path = GlobalPath.on_grid(self.world.grid, episode.goal, self.sim_config.robot.radius,
+                                                  self.global_path_config)
+            waypoint = self.global_path.guide
+        state = self.tracker.reset(scan, sim.pose, sim.twist, episode.goal, waypoint)
         info = self._info(OUTCOME_RUNNING)
         info.update(start=episode.start, seed=seed, boxes=episode.boxes, action_valid=True,
                     velocity=Twist2D(0.0, 0.0), scan=scan)

@@ -9,11 +9,15 @@ the same numbers, both paths therefore produce the same transitions.
 ``terminated`` (goal or collision: the value target does not bootstrap) and ``truncated`` (step
 limit: it does) are never both True; reaching the goal or colliding on the last allowed step is
 a termination.
+
+With a ``waypoint`` function (a global planner's, :mod:`drl_nav.env.global_path`) the state's goal distance
+and angle are those of the waypoint it gives for the robot's position; everything else (the goal test, the
+outcome, ``distance_to_goal``) still concerns the goal.
 """
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -28,6 +32,11 @@ OUTCOME_COLLISION = "collision"
 OUTCOME_TIMEOUT = "timeout"
 OUTCOMES = (OUTCOME_RUNNING, OUTCOME_GOAL, OUTCOME_COLLISION, OUTCOME_TIMEOUT)
 """Episode outcomes, spelled as the OUTCOME_* constants of NavState.msg and EpisodeResult.msg."""
+
+
+Waypoint = Callable[[Any, Any], Tuple[float, float]]
+"""(pose, scan) of the robot -> (x, y) of the point the state's goal components point at, m, map frame
+(:meth:`drl_nav.env.global_path.GlobalPath.guide`)."""
 
 
 class EpisodeFinishedError(RuntimeError):
@@ -73,6 +82,8 @@ class EpisodeTracker:
         fov_deg = self.config.sector_fov_deg
         self._sector_fov = None if fov_deg is None else math.radians(fov_deg)
         self.goal: Optional[Tuple[float, float]] = None
+        self.waypoint: Optional[Waypoint] = None
+        """This episode's waypoint function, or None: the state points at the goal."""
         self.state: Optional[np.ndarray] = None
         self.outcome = OUTCOME_RUNNING
         self.steps = 0
@@ -85,12 +96,15 @@ class EpisodeTracker:
         """True once the episode terminated or was truncated (or before the first reset)."""
         return self.goal is None or self.outcome != OUTCOME_RUNNING
 
-    def reset(self, scan: Any, pose: Any, twist: Any, goal: Sequence[float]) -> np.ndarray:
-        """Start an episode towards ``goal`` (x, y in m, map frame); returns the initial state."""
+    def reset(self, scan: Any, pose: Any, twist: Any, goal: Sequence[float],
+              waypoint: Optional[Waypoint] = None) -> np.ndarray:
+        """Start an episode towards ``goal`` (x, y in m, map frame), the state pointing at ``waypoint``'s points
+        if given; returns the initial state."""
         goal_xy = (float(goal[0]), float(goal[1]))
         if not all(math.isfinite(v) for v in goal_xy):
             raise ValueError("goal must be finite, got (%r, %r)" % goal_xy)
         self.goal = goal_xy
+        self.waypoint = waypoint
         self.outcome = OUTCOME_RUNNING
         self.steps = 0
         self.path_length = 0.0
@@ -139,7 +153,11 @@ class EpisodeTracker:
     def _observe(self, scan: Any, pose: Any, twist: Any) -> Tuple[np.ndarray, float, float, float]:
         sectors = bin_scan_into_sectors(scan, self.config.n_sectors, self._sector_fov)
         distance, angle = goal_distance_and_angle(pose, self.goal)
-        state = normalise_state(sectors, distance, angle, twist, self.config)
+        if self.waypoint is None:
+            state = normalise_state(sectors, distance, angle, twist, self.config)
+        else:
+            towards = goal_distance_and_angle(pose, self.waypoint(pose, scan))
+            state = normalise_state(sectors, towards[0], towards[1], twist, self.config)
         return state, distance, angle, float(sectors.min())
 
 

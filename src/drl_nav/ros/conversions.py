@@ -97,6 +97,14 @@ def occupancy_msg(grid: OccupancyGrid, stamp: rospy.Time, frame_id: str) -> Occu
     return msg
 
 
+def msg_to_occupancy(msg: OccupancyGridMsg) -> OccupancyGrid:
+    """A ``nav_msgs/OccupancyGrid`` as the simulator's grid (row 0 at the lowest y, as ROS sends it)."""
+    info = msg.info
+    values = np.asarray(msg.data, dtype=np.int8).reshape(int(info.height), int(info.width))
+    origin = (info.origin.position.x, info.origin.position.y, quaternion_to_yaw(info.origin.orientation))
+    return OccupancyGrid(values, float(info.resolution), origin)
+
+
 def goal_msg(goal, stamp: rospy.Time, frame_id: str) -> PoseStamped:
     msg = PoseStamped()
     msg.header.stamp = stamp

@@ -29,10 +29,11 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, Deque, Dict, List, NamedTuple, Optional, Tuple
 
 from ..env import OUTCOME_RUNNING, EnvConfig, EpisodeTracker
+from ..env.global_path import GlobalPath, GlobalPathConfig
 from ..env.state import goal_distance_and_angle
 from ..sim.config import SimConfig
 from .env_sync import NS_PER_S, ControlPeriodGate, Observation, ScanMonitor, StampPairer, odometry_problem
@@ -94,6 +95,11 @@ class GazeboEnvConfig:
     ``rosservice call /gazebo_env/set_logger_level rosout debug`` shows again."""
     env: Dict[str, Any] = field(default_factory=dict)
     """Overrides of :class:`drl_nav.env.EnvConfig` (``max_steps``, ``laser_collision_range``, ``reward``...)."""
+    global_path: bool = False
+    """Point the state's goal components at a waypoint on a global route over the ``map`` topic
+    (:mod:`drl_nav.env.global_path`) instead of at the goal; the state stays the paper's 24 values."""
+    global_path_config: Dict[str, Any] = field(default_factory=dict)
+    """Overrides of :class:`drl_nav.env.global_path.GlobalPathConfig` (``lookahead``, ``obstacle_range``...)."""
 
     def __post_init__(self) -> None:
         for name in ("sync_tolerance", "control_period", "control_period_slack", "max_odom_jump",
@@ -104,6 +110,11 @@ class GazeboEnvConfig:
             raise ValueError("max_episodes must be >= 0")
         seeds = self.episode_seeds
         self.episode_seeds = [int(seeds)] if isinstance(seeds, int) else [int(seed) for seed in seeds]
+        unknown = sorted(set(self.global_path_config) - {f.name for f in fields(GlobalPathConfig)})
+        if unknown:
+            raise ValueError("global_path_config: unknown keys %s; keys: %s" % (
+                ", ".join(unknown), ", ".join(f.name for f in fields(GlobalPathConfig))))
+        GlobalPathConfig(**self.global_path_config)  # its own checks, before any episode
 
     def seed_of_reset(self, n: int) -> int:
         """Seed of the n-th reset (1-based): ``episode_seeds``, else ``first_seed`` for the first, else -1."""
@@ -239,6 +250,14 @@ class GazeboEnvCore:
         self._last_pose: Any = None
         self._last_state_stamp: Optional[int] = None
         self._dropped_seen = 0
+        self.planner = GlobalPathConfig(**config.global_path_config) if config.global_path else None
+        """The global planner's config with ``config.global_path``, else None."""
+        self.robot_radius = SimConfig().robot.radius
+        """The footprint the global route is planned for, m."""
+        self.map_grid: Any = None
+        """The latest map (:meth:`on_map`), or None."""
+        self.route: Optional[GlobalPath] = None
+        """The running episode's global route (with ``global_path``), else None."""
 
     # ------------------------------------------------------------------ lifecycle
     def start(self) -> None:
@@ -405,8 +424,10 @@ class GazeboEnvCore:
 
     def _start(self, observation: Observation) -> None:
         goal = self._start_goal
+        self.route = self._plan_route(goal)
         try:
-            state = self.tracker.reset(observation.scan, observation.pose, observation.twist, goal)
+            state = self.tracker.reset(observation.scan, observation.pose, observation.twist, goal,
+                                       None if self.route is None else self.route.guide)
         except ValueError as exc:  # ScanGeometryError, non-finite pose: cannot happen after the checks
             self.outputs.warn("start_failed", "cannot start an episode from the observation at %.3f s: %s"
                               % (observation.stamp / NS_PER_S, exc))
@@ -427,6 +448,20 @@ class GazeboEnvCore:
             observation.stamp, self.episode, 0, state, 0.0, False, False, OUTCOME_RUNNING, distance,
             observation.pose, observation.twist,
         ))
+
+    def on_map(self, grid: Any) -> None:
+        """The static map (a :class:`drl_nav.sim.occupancy.OccupancyGrid`) for ``global_path``'s planner; the
+        next episode plans on it."""
+        self.map_grid = grid
+
+    def _plan_route(self, goal: Tuple[float, float]) -> Optional[GlobalPath]:
+        planner = self.planner
+        if planner is None:
+            return None
+        if self.map_grid is None:
+            self.outputs.warn("no_map", "global_path: no map received yet; this episode steers straight at the goal")
+            return None
+        return GlobalPath.on_grid(self.map_grid, goal, self.robot_radius, planner)
 
     def _release_held_goals(self) -> None:
         held, self._held_goals = self._held_goals, []

@@ -22,7 +22,7 @@ from visualization_msgs.msg import Marker
 from ..config import ConfigError, build_config
 from ..env import EnvConfig
 from ..env.state import state_size
-from ..sim import World, WorldFileError
+from ..sim import Pose2D, World, WorldFileError
 from ..sim.scenario import Scenario
 from . import conversions as conv
 from .env_core import (
@@ -109,7 +109,8 @@ class GazeboEnvNode(EnvOutputs):
             rospy.Subscriber("goal", PoseStamped, self._on_goal, queue_size=5),
             rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_goal, queue_size=5),
         ]
-        if config.text_marker:
+        self.plan_pub = rospy.Publisher("global_plan", Path, queue_size=1, latch=True) if config.global_path else None
+        if config.text_marker or config.global_path:
             self._map_sub = rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
         with self._lock:
             self.core.start()
@@ -117,6 +118,14 @@ class GazeboEnvNode(EnvOutputs):
     # ----------------------------------------------------------------- callbacks
     def _on_map(self, msg) -> None:
         self._map_bounds = map_bounds_msg(msg)
+        if self.config.global_path:
+            try:
+                grid = conv.msg_to_occupancy(msg)
+            except (WorldFileError, ValueError) as exc:
+                self.warn("bad_map", "global_path: cannot plan on the map: %s" % exc)
+                return
+            with self._lock:
+                self.core.on_map(grid)
 
     def _on_scan(self, msg) -> None:
         scan = centre_float32_scan(conv.msg_to_scan(msg))
@@ -184,6 +193,11 @@ class GazeboEnvNode(EnvOutputs):
         frame = self.config.map_frame
         if always or self.path_pub.get_num_connections() > 0:
             self.path_pub.publish(path_msg(self._path_poses, self._path_stamps, frame))
+        route = self.core.route
+        if route is not None and (always or self.plan_pub.get_num_connections() > 0):
+            points = route.route(data.pose.x, data.pose.y)
+            self.plan_pub.publish(path_msg([Pose2D(x, y, 0.0) for x, y in points], [data.stamp] * len(points),
+                                           frame))
         if self.config.text_marker and self.status_pub.get_num_connections() > 0:
             self.status_pub.publish(status_marker_msg(data, frame, self._map_bounds))
 
@@ -307,15 +321,16 @@ def main() -> None:
       contact since the previous state.
       agent_ready (std_msgs/String, latched; only with ~wait_for_agent): the agent can act; the first
       reset waits for it.
-      map (nav_msgs/OccupancyGrid, latched; optional, only with ~text_marker): keeps the status text
-      inside the map.
+      map (nav_msgs/OccupancyGrid, latched; optional, only with ~text_marker or ~global_path): keeps the
+      status text inside the map; with ~global_path, the map the global route is planned on.
     Publishes:
       nav_state (drl_nav/NavState, latched): step 0 (reward 0, outcome running) at each episode start,
         then one per control period. An agent answers each state that is neither terminated nor
         truncated with one r1/cmd_vel; after a final state the next episode's step 0 follows.
       episode_result (drl_nav/EpisodeResult): once per finished episode.
       goal_marker (visualization_msgs/Marker, latched, ~map_frame), path (nav_msgs/Path, ~map_frame),
-      status_marker (visualization_msgs/Marker, text with v and omega; with ~text_marker).
+      status_marker (visualization_msgs/Marker, text with v and omega; with ~text_marker),
+      global_plan (nav_msgs/Path, latched, ~map_frame; with ~global_path): the route from the robot to the goal.
     Services called:
       reset_world (drl_nav/ResetWorld), with ~auto_reset, once per episode, with the seed schedule
       ~episode_seeds, then ~first_seed for the first reset, then -1 (continue the world's RNG stream).
@@ -331,7 +346,9 @@ def main() -> None:
       ~viz_period (wall s, 0.2), ~text_marker (bool, true), ~log_episodes (bool, true: each episode's start
       and end at INFO; false: at DEBUG), ~env (dict of drl_nav.env.EnvConfig fields:
       max_steps, goal_tolerance (m), laser_collision_range (m; set it on a robot without a contact sensor),
-      sector_fov_deg, reward...).
+      sector_fov_deg, reward...), ~global_path (bool, false: steer the state at a waypoint on a route over
+      the map instead of at the goal, drl_nav.env.global_path), ~global_path_config (dict of GlobalPathConfig
+      fields: lookahead (m), obstacle_range (m)...).
     robot_limits (parent namespace, see drl_nav.ros.shared_limits): v_max, omega_max and control_period shared
       with world_node and agent_node; they set ~env/v_max, ~env/omega_max and ~control_period (a different
       value of those here is an error).

@@ -9,7 +9,7 @@ robot radius (:func:`drl_nav.sim.geometry.inflate`), so a free cell is one where
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -19,9 +19,12 @@ from .occupancy import OccupancyGrid
 _SQRT2 = math.sqrt(2.0)
 
 
-def distance_field(free: np.ndarray, goal_rc: Sequence[int], cell: float = 1.0) -> np.ndarray:
+def distance_field(free: np.ndarray, goal_rc: Sequence[int], cell: float = 1.0,
+                   weights: Optional[np.ndarray] = None) -> np.ndarray:
     """Per cell, the 8-connected path length through ``free`` cells to ``goal_rc``, in units of ``cell``
-    (``inf``: no path).  ``cell``: the side of one cell (m, or 1.0 for lengths in cells).
+    (``inf``: no path).  ``cell``: the side of one cell (m, or 1.0 for lengths in cells).  ``weights`` (same
+    shape, each >= 1): a move's length is multiplied by the weight of the cell it leaves, so that a path
+    keeps away from costly cells (:mod:`drl_nav.env.global_path`); None: every weight is 1.
 
     Vectorised Bellman-Ford: every sweep relaxes each cell from its 8 neighbours, until nothing changes (a
     shortest path visits a cell at most once, so at most one sweep per cell).  A sweep changes a cell only
@@ -36,14 +39,19 @@ def distance_field(free: np.ndarray, goal_rc: Sequence[int], cell: float = 1.0) 
     dist[r, c] = 0.0
     shifts = [(dr, dc, cell * (_SQRT2 if dr and dc else 1.0))
               for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+    weight = None
+    if weights is not None:
+        weight = np.ones_like(dist)
+        weight[1:-1, 1:-1] = weights
     # [r0, r1) x [c0, c1): the box (padded coordinates) of the cells the next sweep may change.
     r0, r1, c0, c1 = max(r - 1, 1), min(r + 2, height + 1), max(c - 1, 1), min(c + 2, width + 1)
     for _ in range(max(4 * (height + width), height * width)):
         old = dist[r0:r1, c0:c1]
         best = old.copy()
         step = np.empty_like(best)
+        scale = None if weight is None else weight[r0:r1, c0:c1]
         for dr, dc, cost in shifts:
-            np.add(dist[r0 + dr:r1 + dr, c0 + dc:c1 + dc], cost, out=step)
+            np.add(dist[r0 + dr:r1 + dr, c0 + dc:c1 + dc], cost if scale is None else cost * scale, out=step)
             np.minimum(best, step, out=best)
         best[blocked[r0:r1, c0:c1]] = np.inf
         if r0 <= r < r1 and c0 <= c < c1:

@@ -5,6 +5,7 @@ from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
+from ...env.global_path import GlobalPathConfig
 from ...env.nav_env import NavEnv
 from ...sim.shortest_path import shortest_path_length
 from ...sim.types import Scan
@@ -58,6 +59,12 @@ class ShortestPaths:
                 env.simulator.blocked, self.world.grid, self.robot_radius,
                 (episode.start.x, episode.start.y), episode.goal, self.goal_tolerance)
         return self._cache[key]
+
+
+def guided(global_path: Optional[GlobalPathConfig]) -> Dict[str, Any]:
+    """The :class:`WorldEnvs` overrides that steer every episode along a global route on the world's map
+    (:mod:`drl_nav.env.global_path`); none without a config."""
+    return {} if global_path is None else {"global_path": global_path}
 
 
 class WorldEnvs:

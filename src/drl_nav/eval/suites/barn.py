@@ -29,6 +29,7 @@ import numpy as np
 
 from ...baselines.dwa import DWAConfig
 from ...env.config import EnvConfig
+from ...env.global_path import GlobalPathConfig
 from ...sim.config import SimConfig
 from ...sim.importers.sdf import WorldImportError
 from ...sim.importers.world_writer import check_scenario
@@ -37,6 +38,7 @@ from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
 from ..episodes.policies import DWA_SPEC, load_agents
 from ..episodes.protocol import DEFAULT_EVAL_SEED, episode_plan
 from ..episodes.records import EpisodeRecord
+from ..episodes.runner import guided
 from ..outputs.report import markdown_table, write_json
 from .barn_protocol import BarnProtocol, barn_score, barn_split, first_arrival_step
 from .barn_worlds import BarnWorld, load_barn_worlds
@@ -168,20 +170,22 @@ def run_barn(models: Sequence[str], out: str, source: Optional[str] = None, runs
              seed: int = DEFAULT_EVAL_SEED, noise_std: Optional[float] = None,
              footprint_radius: Optional[float] = None, baseline: bool = True, jobs: int = 0,
              max_steps: Optional[int] = None, indices: Optional[Sequence[int]] = None, progress: bool = True,
-             protocol: BarnProtocol = None, torch_threads: Optional[int] = 1) -> Dict[str, Any]:
+             protocol: BarnProtocol = None, torch_threads: Optional[int] = 1,
+             global_path: Optional[GlobalPathConfig] = None) -> Dict[str, Any]:
     """Run the BARN protocol for ``models`` (+ DWA unless ``baseline`` is False); returns the summary.
 
     ``source``: a BARN folder or tarball (default: the shipped one); ``indices``: a subset of worlds (each
     played once, however often it is named);
     ``footprint_radius`` (m) replaces the robot's radius in the simulator, the reachability check and
-    DWA; ``max_steps`` shortens the 100 s limit (quick runs only).
+    DWA; ``max_steps`` shortens the 100 s limit (quick runs only); ``global_path`` steers every agent along a
+    global route on each world's map (:mod:`drl_nav.env.global_path`).
     """
     protocol = protocol or BarnProtocol()
     models = list(models)
     if baseline and DWA_SPEC not in models:
         models.append(DWA_SPEC)
     sim_config = SimConfig()
-    overrides: Dict[str, Any] = {}
+    overrides: Dict[str, Any] = guided(global_path)
     dwa_config = DWAConfig()
     if footprint_radius is not None:
         overrides["radius"] = float(footprint_radius)
@@ -320,6 +324,7 @@ def run_barn_suite(options: SuiteOptions) -> Dict[str, Any]:
     return run_barn(options.models, options.out, source=options.data,
                     runs=DEFAULT_RUNS if options.runs is None else options.runs, seed=options.seed,
                     noise_std=options.noise_std, footprint_radius=options.footprint_radius,
+                    global_path=options.global_path,
                     baseline=options.baseline, jobs=options.jobs, max_steps=options.max_steps,
                     indices=indices, progress=options.progress)
 

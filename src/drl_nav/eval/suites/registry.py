@@ -20,7 +20,8 @@ import importlib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
-from ...config import suggest_key
+from ...config import ConfigError, suggest_key
+from ...env.global_path import GlobalPathConfig
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,9 @@ class SuiteOptions:
     """Override the suite's step limit (for quick runs)."""
     progress: bool = True
     """Progress lines on stderr."""
+    global_path: Optional[GlobalPathConfig] = None
+    """Steer every agent along a global route on each world's map (:mod:`drl_nav.env.global_path`); None: to the
+    goal, as the paper's protocol does."""
     extra: Dict[str, Any] = field(default_factory=dict)
     """Suite-specific settings a caller passes through (keys the suite documents)."""
 
@@ -103,6 +107,16 @@ def run_suite(name: str, options: SuiteOptions) -> Dict[str, Any]:
     return get_suite(name).run(options)
 
 
+def global_path_from_cli(args: Any) -> Optional[GlobalPathConfig]:
+    """``evaluate --global-path [--lookahead M]`` as a config; None without ``--global-path``."""
+    lookahead = getattr(args, "lookahead", None)
+    if not getattr(args, "global_path", False):
+        if lookahead is not None:
+            raise ConfigError("--lookahead sets the waypoint of --global-path; give --global-path too")
+        return None
+    return GlobalPathConfig() if lookahead is None else GlobalPathConfig(lookahead=float(lookahead))
+
+
 def suite_from_cli(args: Any) -> int:
     """``evaluate --suite NAME``: the evaluate flags as :class:`SuiteOptions`; an unknown suite or bad
     data prints one error line and returns 2."""
@@ -114,6 +128,7 @@ def suite_from_cli(args: Any) -> int:
     options = SuiteOptions(models=models, out=args.out, runs=args.runs, seed=args.seed, noise_std=args.noise_std,
                            footprint_radius=args.footprint_radius, data=args.barn, baseline=not args.no_baseline,
                            jobs=args.jobs, progress=not args.no_progress,
+                           global_path=global_path_from_cli(args),
                            extra={"worlds": getattr(args, "barn_worlds", None)})
     try:
         suite = get_suite(args.suite)

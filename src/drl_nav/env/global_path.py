@@ -1,0 +1,223 @@
+"""A global path on the static map, and the waypoint on it that the state's goal components point at.
+
+This is how a map-less local policy is deployed in a mapped building, as ``move_base`` pairs a global planner
+with a local one: a planner that knows the map (a map_server or SLAM map) finds a route to the goal, and the
+policy is steered to a point ``lookahead`` m along that route instead of to the goal itself.  The policy's
+input stays the paper's 24 values: the goal distance and angle are those of the waypoint, which is the goal
+itself once the route is shorter than ``lookahead``.  The episode still ends at the real goal.
+
+The route keeps away from walls where it can: moves near an obstacle cost more (a costmap's inflation), up
+to ``clearance`` m from it.  Obstacles that are not on the map (boxes, movers, a door closed since the map was
+made) enter through the laser, as in a costmap's obstacle layer: every scan marks its returns within
+``obstacle_range`` as obstacles and clears the cells its beams pass through, and the route is planned again
+when a new mark blocks it (at once) or when the marks have changed at all (at most every ``replan_period``
+scans).  A route that the marks close completely falls back to the map alone.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, List, Optional, Sequence, Tuple
+
+import cv2
+import numpy as np
+
+from ..sim.geometry import coarsen_any, distance_to_blocked, inflate
+from ..sim.shortest_path import distance_field
+
+_NEIGHBOURS = [(dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+
+
+@dataclass(frozen=True)
+class GlobalPathConfig:
+    """The global planner behind the waypoint (see the module docstring)."""
+
+    lookahead: float = 2.0
+    """Distance along the route from the robot to the waypoint, m."""
+    cell: float = 0.1
+    """Side of the planner's grid cells, m (the map is coarsened to it, narrow openings kept open)."""
+    clearance: float = 0.6
+    """Moves closer than this to an obstacle's edge (beyond the robot's radius) cost more, m; 0: shortest route."""
+    clearance_cost: float = 3.0
+    """Extra cost of a move that touches the inflated obstacles, as a multiple of its length; falls linearly to
+    0 at ``clearance``."""
+    obstacle_range: float = 4.0
+    """Laser returns up to this far mark obstacles, and beams clear the cells they cross up to it, m; 0: the
+    planner uses the map alone."""
+    replan_period: int = 10
+    """Scans between replans when the marks changed but the route is not blocked (a blocked route replans at
+    once)."""
+
+    def __post_init__(self) -> None:
+        if isinstance(self.replan_period, bool) or int(self.replan_period) != self.replan_period \
+                or self.replan_period < 1:
+            raise ValueError("replan_period must be an integer >= 1, got %r" % (self.replan_period,))
+        for name in ("lookahead", "cell"):
+            if not 0.0 < getattr(self, name) < math.inf:
+                raise ValueError("%s must be positive and finite, got %r" % (name, getattr(self, name)))
+        for name in ("clearance", "clearance_cost", "obstacle_range"):
+            if not 0.0 <= getattr(self, name) < math.inf:
+                raise ValueError("%s must be >= 0 and finite, got %r" % (name, getattr(self, name)))
+
+
+class GlobalPath:
+    """The route from anywhere on one map to one goal, and its waypoint (see the module docstring).
+
+    ``blocked``: the map's blocked cells (row 0 at the lowest y), ``resolution`` m/cell, ``origin_xy`` the
+    lower-left corner of cell (0, 0).  A plan is a distance field to the goal; a waypoint follows it downhill
+    from the robot's cell.  :meth:`guide` plans again as the laser's marks require.
+    """
+
+    def __init__(self, blocked: np.ndarray, resolution: float, origin_xy: Sequence[float],
+                 goal_xy: Sequence[float], robot_radius: float, config: Optional[GlobalPathConfig] = None) -> None:
+        self.config = config or GlobalPathConfig()
+        factor = max(1, int(round(self.config.cell / resolution)))
+        self.cell = resolution * factor
+        self.origin = (float(origin_xy[0]), float(origin_xy[1]))
+        self.goal = (float(goal_xy[0]), float(goal_xy[1]))
+        self._radius_cells = robot_radius / self.cell
+        self._near_mapped = inflate(coarsen_any(blocked, factor, keep_edges=True), 1.5)
+        """Cells within one cell of the map's obstacles, on the planner's grid: returns there are the map's own
+        (a return off the wall's far edge would thicken the wall, and could close a narrow door)."""
+        self._map_free = coarsen_any(~inflate(blocked, robot_radius / resolution), factor, keep_edges=True)
+        """Where the robot's centre may stand on the map alone (narrow openings kept open)."""
+        self._goal_rc = self.cell_of(*self.goal, shape=self._map_free.shape)
+        self.marked = np.zeros_like(self._map_free)
+        """Obstacles the laser has seen that are not on the map (see the module docstring)."""
+        self._marked_inflated = np.zeros_like(self._map_free)
+        self._planned_marks = self.marked.copy()
+        self._scans_since_plan = 0
+        self.replans = 0
+        """How many times the route was planned again after the first plan."""
+        self._plan(self._map_free, first=True)
+
+    def _plan(self, free: np.ndarray, first: bool = False) -> bool:
+        """Plan on ``free``; false (keeping the last plan) when the goal there has no route at all."""
+        free = free.copy()
+        free[self._goal_rc] = True
+        weights = None
+        if self.config.clearance > 0.0 and self.config.clearance_cost > 0.0:
+            # Distance (m) from each cell to the inflated obstacles: 0 on them, growing into the free space.
+            gap = distance_to_blocked(~free) * self.cell
+            weights = 1.0 + self.config.clearance_cost * np.clip(1.0 - gap / self.config.clearance, 0.0, 1.0)
+        field = distance_field(free, self._goal_rc, self.cell, weights)
+        routed = np.isfinite(field)
+        if not first and routed.sum() <= 1:
+            return False
+        nearest = None
+        if routed.any() and not routed.all():
+            # A robot standing where its centre may not (against a wall) starts from the nearest routed cell.
+            _, labels = cv2.distanceTransformWithLabels((~routed).astype(np.uint8), cv2.DIST_L2, 5,
+                                                        labelType=cv2.DIST_LABEL_PIXEL)
+            flat = np.zeros(int(labels.max()) + 1, dtype=np.int64)
+            flat[labels[routed]] = np.flatnonzero(routed)
+            nearest = flat[labels]
+        self.field, self._nearest = field, nearest
+        self.reachable = bool(routed.sum() > 1)
+        """False when the goal's cell has no free neighbour on this map: every waypoint is then the goal."""
+        return True
+
+    @classmethod
+    def on_grid(cls, grid, goal_xy: Sequence[float], robot_radius: float,
+                config: Optional[GlobalPathConfig] = None) -> GlobalPath:
+        """The route on a :class:`drl_nav.sim.occupancy.OccupancyGrid` (unknown cells count as blocked)."""
+        return cls(grid.blocked, grid.resolution, grid.origin[:2], goal_xy, robot_radius, config)
+
+    def cell_of(self, x: float, y: float, shape=None) -> Tuple[int, int]:
+        """(row, col) of the planner cell holding (x, y), clamped onto the grid."""
+        height, width = shape if shape is not None else self.field.shape
+        row = min(max(int((y - self.origin[1]) // self.cell), 0), height - 1)
+        col = min(max(int((x - self.origin[0]) // self.cell), 0), width - 1)
+        return row, col
+
+    def _centre(self, row: int, col: int) -> Tuple[float, float]:
+        return self.origin[0] + (col + 0.5) * self.cell, self.origin[1] + (row + 0.5) * self.cell
+
+    def route(self, x: float, y: float, length: float = math.inf) -> List[Tuple[float, float]]:
+        """Points (m) of the route from (x, y) towards the goal, up to ``length`` m along it; it ends at the goal
+        when the goal is closer.  Just [(x, y), goal] when the map has no route."""
+        points = [(float(x), float(y))]
+        row, col = self.cell_of(x, y)
+        if not self.reachable:
+            return points + [self.goal]
+        if not math.isfinite(self.field[row, col]):
+            row, col = np.unravel_index(int(self._nearest[row, col]), self.field.shape)
+        travelled = 0.0
+        height, width = self.field.shape
+        while (row, col) != self._goal_rc:
+            here = self.field[row, col]
+            best = None
+            for dr, dc, _ in _NEIGHBOURS:
+                r, c = row + dr, col + dc
+                if 0 <= r < height and 0 <= c < width and self.field[r, c] < here:
+                    if best is None or self.field[r, c] < self.field[best]:
+                        best = (r, c)
+            if best is None:  # a local minimum cannot occur in a distance field; stop rather than loop
+                break
+            row, col = best
+            point = self._centre(row, col)
+            travelled += math.hypot(point[0] - points[-1][0], point[1] - points[-1][1])
+            if travelled >= length:
+                points.append(point)
+                return points
+            points.append(point)
+        points.append(self.goal)
+        return points
+
+    def waypoint(self, x: float, y: float) -> Tuple[float, float]:
+        """The point ``lookahead`` m along the route from (x, y), or the goal when it is closer."""
+        return self.route(x, y, self.config.lookahead)[-1]
+
+    def guide(self, pose: Any, scan: Any) -> Tuple[float, float]:
+        """The waypoint for the robot at ``pose`` (x, y, yaw) after ``scan`` (LaserScan-shaped, taken at the
+        pose) has updated the marks (see the module docstring): the :data:`drl_nav.env.tracker.Waypoint` of an
+        episode."""
+        x, y = float(pose.x), float(pose.y)
+        if self.config.obstacle_range > 0.0 and scan is not None:
+            self.observe(x, y, float(pose.yaw), scan)
+        return self.waypoint(x, y)
+
+    def observe(self, x: float, y: float, yaw: float, scan: Any) -> None:
+        """Mark and clear with one scan taken at (x, y, yaw), and plan again if that is due."""
+        ranges = np.asarray(scan.ranges, dtype=np.float64)
+        reach_max = min(self.config.obstacle_range, float(scan.range_max))
+        angles = float(scan.angle_min) + float(scan.angle_increment) * np.arange(ranges.size) + yaw
+        valid = np.isfinite(ranges) & (ranges >= float(getattr(scan, "range_min", 0.0)))
+        # +inf (no return) clears the whole beam; NaN (dropped) and -inf (too close) clear nothing.
+        reach = np.where(valid, np.minimum(ranges, reach_max), np.where(ranges == np.inf, reach_max, 0.0))
+        height, width = self.marked.shape
+        steps = np.arange(0.5, reach_max / (0.5 * self.cell)) * (0.5 * self.cell)
+        along = steps[None, :] < (reach[:, None] - self.cell)
+        cos, sin = np.cos(angles)[:, None], np.sin(angles)[:, None]
+        rows = np.floor((y + steps[None, :] * sin - self.origin[1]) / self.cell).astype(np.int64)
+        cols = np.floor((x + steps[None, :] * cos - self.origin[0]) / self.cell).astype(np.int64)
+        inside = along & (rows >= 0) & (rows < height) & (cols >= 0) & (cols < width)
+        before = self.marked.copy()
+        self.marked[rows[inside], cols[inside]] = False
+        hit = valid & (ranges <= reach_max)
+        hit_rows = np.floor((y + ranges[hit] * np.sin(angles[hit]) - self.origin[1]) / self.cell).astype(np.int64)
+        hit_cols = np.floor((x + ranges[hit] * np.cos(angles[hit]) - self.origin[0]) / self.cell).astype(np.int64)
+        keep = (hit_rows >= 0) & (hit_rows < height) & (hit_cols >= 0) & (hit_cols < width)
+        hit_rows, hit_cols = hit_rows[keep], hit_cols[keep]
+        off_map = ~self._near_mapped[hit_rows, hit_cols]
+        self.marked[hit_rows[off_map], hit_cols[off_map]] = True
+        self._scans_since_plan += 1
+        if not np.array_equal(self.marked, before):
+            self._marked_inflated = _inflate_cells(self.marked, self._radius_cells)
+        if np.array_equal(self.marked, self._planned_marks):
+            return
+        blocked_ahead = any(self._marked_inflated[self.cell_of(px, py)]
+                            for px, py in self.route(x, y, 2.0 * self.config.lookahead)[1:])
+        if blocked_ahead or self._scans_since_plan >= self.config.replan_period:
+            self._scans_since_plan = 0
+            self._planned_marks = self.marked.copy()
+            self.replans += 1
+            if not self._plan(self._map_free & ~self._marked_inflated):
+                self._plan(self._map_free, first=True)
+
+
+def _inflate_cells(marked: np.ndarray, radius_cells: float) -> np.ndarray:
+    """``marked`` grown by the robot's radius, in cells (none when nothing is marked)."""
+    if not marked.any():
+        return np.zeros_like(marked)
+    return inflate(marked, radius_cells)

@@ -1,0 +1,162 @@
+"""The global route and its waypoint: round walls, through doors, around obstacles the laser finds off the map."""
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from drl_nav.env import EnvConfig, EpisodeTracker
+from drl_nav.env.global_path import GlobalPath, GlobalPathConfig
+from drl_nav.env.state import ANGLE, DISTANCE
+from drl_nav.sim.types import Scan
+
+RES = 0.05
+
+
+def walled_room() -> np.ndarray:
+    """8 x 8 m at 0.05 m, a wall across y = 4 m with a 1 m door at x = 6.5-7.5 m."""
+    blocked = np.zeros((160, 160), dtype=bool)
+    blocked[78:82, :130] = True
+    blocked[78:82, 150:] = True
+    return blocked
+
+
+def pose(x, y, yaw=0.0):
+    return SimpleNamespace(x=x, y=y, yaw=yaw)
+
+
+def ring_scan(x, y, yaw, hit, range_max=10.0, n=360):
+    """A full-ring scan from (x, y, yaw): beams whose ray passes within 0.15 m of point ``hit`` return there,
+    the others return nothing (+inf)."""
+    angles = -math.pi + 2 * math.pi * np.arange(n) / n
+    ranges = np.full(n, np.inf)
+    dx, dy = hit[0] - x, hit[1] - y
+    distance = math.hypot(dx, dy)
+    bearing = math.atan2(dy, dx) - yaw
+    near = np.abs((angles - bearing + math.pi) % (2 * math.pi) - math.pi) < math.atan2(0.15, distance)
+    ranges[near] = distance
+    return Scan(angle_min=-math.pi, angle_max=math.pi - 2 * math.pi / n, angle_increment=2 * math.pi / n,
+                range_min=0.1, range_max=range_max, ranges=ranges)
+
+
+def test_the_route_goes_through_the_door_and_the_waypoint_is_lookahead_along_it():
+    path = GlobalPath(walled_room(), RES, (0.0, 0.0), goal_xy=(1.0, 6.0), robot_radius=0.25)
+    route = path.route(1.0, 2.0)
+    assert route[-1] == (1.0, 6.0)
+    xs = np.array([p[0] for p in route])
+    ys = np.array([p[1] for p in route])
+    crossing = np.flatnonzero((ys[:-1] < 4.0) & (ys[1:] >= 4.0))
+    assert 6.5 < xs[crossing[0]] < 7.5  # through the door, not the wall
+    length = float(np.sum(np.hypot(np.diff(xs), np.diff(ys))))
+    assert length > 2 * math.hypot(5.5, 2.0)  # over to the door and back: much longer than the straight 4 m
+    waypoint = path.waypoint(1.0, 2.0)
+    assert math.hypot(waypoint[0] - 1.0, waypoint[1] - 2.0) == pytest.approx(2.0, abs=0.25)
+    assert waypoint[0] > 2.5 and waypoint[1] < 4.0  # heading east along the wall, away from the goal's bearing
+
+
+def test_the_waypoint_is_the_goal_once_the_goal_is_nearer_than_the_lookahead():
+    path = GlobalPath(walled_room(), RES, (0.0, 0.0), goal_xy=(7.05, 6.05), robot_radius=0.25)
+    assert path.waypoint(7.0, 4.8) == (7.05, 6.05)
+    assert path.route(7.06, 6.07) == [(7.06, 6.07), (7.05, 6.05)]  # in the goal's own cell
+
+
+def test_the_route_keeps_off_the_walls_where_there_is_room():
+    blocked = np.zeros((60, 200), dtype=bool)  # a 3 m wide, 10 m long corridor
+    blocked[:2, :], blocked[-2:, :] = True, True
+    hugging = GlobalPath(blocked, RES, (0.0, 0.0), (9.5, 0.6), 0.25, GlobalPathConfig(clearance=0.0))
+    central = GlobalPath(blocked, RES, (0.0, 0.0), (9.5, 0.6), 0.25)
+    # from the corridor's far wall side to a goal by the near wall: the shortest route runs diagonally onto it
+    mid = lambda route: np.mean([abs(p[1] - 1.5) for p in route if 3.0 < p[0] < 7.0])  # noqa: E731
+    assert mid(central.route(0.5, 2.4)) < mid(hugging.route(0.5, 2.4))
+
+
+def test_an_obstacle_off_the_map_is_marked_from_the_laser_and_the_route_goes_round_it():
+    blocked = np.zeros((60, 200), dtype=bool)  # 3 x 10 m, open
+    config = GlobalPathConfig(obstacle_range=6.0)
+    path = GlobalPath(blocked, RES, (0.0, 0.0), (9.0, 1.5), 0.25, config)
+    before = path.route(1.0, 1.5)
+    assert all(abs(p[1] - 1.5) < 0.2 for p in before)  # straight along the middle
+    box = (4.0, 1.5)  # a box the map does not have, on the route
+    waypoint = path.guide(pose(1.0, 1.5), ring_scan(1.0, 1.5, 0.0, box))
+    assert path.marked.any() and path.replans == 1
+    after = path.route(1.0, 1.5)
+    assert min(math.hypot(p[0] - box[0], p[1] - box[1]) for p in after) > 0.3
+    assert waypoint == path.waypoint(1.0, 1.5)
+
+
+def test_a_mark_is_cleared_when_a_later_beam_passes_through_it():
+    blocked = np.zeros((60, 200), dtype=bool)
+    path = GlobalPath(blocked, RES, (0.0, 0.0), (9.0, 1.5), 0.25, GlobalPathConfig(obstacle_range=6.0))
+    path.guide(pose(1.0, 1.5), ring_scan(1.0, 1.5, 0.0, (4.0, 1.5)))
+    assert path.marked.any()
+    path.guide(pose(1.0, 1.5), ring_scan(1.0, 1.5, 0.0, (8.5, 2.8)))  # the box has gone: beams reach past it
+    row, col = path.cell_of(4.0, 1.5)
+    assert not path.marked[row, col]
+
+
+def test_returns_on_the_map_s_own_walls_mark_nothing_and_no_obstacle_range_means_the_map_alone():
+    path = GlobalPath(walled_room(), RES, (0.0, 0.0), (1.0, 6.0), 0.25, GlobalPathConfig(obstacle_range=6.0))
+    path.guide(pose(2.0, 2.0), ring_scan(2.0, 2.0, 0.0, (2.0, 3.9)))  # the wall's face
+    assert not path.marked.any() and path.replans == 0
+    blind = GlobalPath(np.zeros((60, 200), dtype=bool), RES, (0.0, 0.0), (9.0, 1.5), 0.25,
+                       GlobalPathConfig(obstacle_range=0.0))
+    blind.guide(pose(1.0, 1.5), ring_scan(1.0, 1.5, 0.0, (4.0, 1.5)))
+    assert not blind.marked.any() and blind.replans == 0
+
+
+def test_marks_that_close_every_way_fall_back_to_the_map():
+    blocked = np.zeros((20, 200), dtype=bool)  # a 1 m corridor: one box closes it
+    path = GlobalPath(blocked, RES, (0.0, 0.0), (9.0, 0.5), 0.25, GlobalPathConfig(obstacle_range=6.0))
+    path.guide(pose(1.0, 0.5), ring_scan(1.0, 0.5, 0.0, (4.0, 0.5)))
+    assert path.reachable
+    assert path.route(1.0, 0.5)[-1] == (9.0, 0.5)
+
+
+def test_the_tracker_points_the_state_at_the_waypoint_and_judges_the_goal():
+    config = EnvConfig(n_sectors=4)
+    tracker = EpisodeTracker(config, max_steps=10)
+    scan = ring_scan(0.0, 0.0, 0.0, (5.0, 5.0))
+    state = tracker.reset(scan, pose(0.0, 0.0), SimpleNamespace(v=0.0, omega=0.0), goal=(6.0, 0.0),
+                          waypoint=lambda p, s: (0.0, 2.0))
+    assert state[DISTANCE] == pytest.approx(2.0 / config.goal_distance_scale)
+    assert state[ANGLE] == pytest.approx((math.pi / 2 + math.pi) / (2 * math.pi))  # to the left
+    result = tracker.step(scan, pose(0.1, 0.0), SimpleNamespace(v=0.1, omega=0.0), contact=False)
+    assert result.distance_to_goal == pytest.approx(5.9)  # the goal's, not the waypoint's
+    assert result.outcome == "running"
+
+
+@pytest.mark.parametrize("field, value", [("lookahead", 0.0), ("cell", -1.0), ("clearance", -0.1),
+                                          ("obstacle_range", math.inf), ("replan_period", 0),
+                                          ("replan_period", 2.5)])
+def test_bad_values_are_refused(field, value):
+    with pytest.raises(ValueError, match=field):
+        GlobalPathConfig(**{field: value})
+
+
+def test_navenv_with_a_global_path_points_its_state_along_the_route_and_ends_at_the_goal():
+    from drl_nav.env import NavEnv
+
+    env = NavEnv.from_world("test3", seed=0, global_path=GlobalPathConfig(lookahead=1.5))
+    state, info = env.reset(seed=0)
+    assert info["distance_to_goal"] > 10.0  # test3's goal is far
+    assert state[DISTANCE] * env.config.goal_distance_scale == pytest.approx(1.5, abs=0.2)
+    assert env.global_path is not None and env.global_path.goal == tuple(env.episode.goal)
+    _, _, terminated, truncated, info = env.step([1.0, 0.0])
+    assert not (terminated or truncated) and info["distance_to_goal"] > 10.0
+
+
+def test_evaluate_records_the_planner_and_lookahead_needs_global_path(tmp_path):
+    import json
+
+    from drl_nav.cli import main
+    from drl_nav.eval.evaluate import evaluate
+
+    evaluate(["dwa"], worlds="test2", episodes=1, out=str(tmp_path / "eval"), max_steps=5, figures=False,
+             print_table=False, progress=False, global_path=GlobalPathConfig(lookahead=3.0))
+    run = json.loads((tmp_path / "eval" / "run.json").read_text())
+    assert run["global_path"]["lookahead"] == 3.0
+    with pytest.raises(SystemExit) as exited:
+        main(["evaluate", "--model", "dwa", "--world", "test2", "--lookahead", "3", "--out", str(tmp_path / "x")])
+    assert exited.value.code == 1
