@@ -160,3 +160,15 @@ def test_evaluate_records_the_planner_and_lookahead_needs_global_path(tmp_path):
     with pytest.raises(SystemExit) as exited:
         main(["evaluate", "--model", "dwa", "--world", "test2", "--lookahead", "3", "--out", str(tmp_path / "x")])
     assert exited.value.code == 1
+
+
+def test_a_large_map_is_planned_on_coarser_cells_up_to_max_cells_and_keeps_thin_walls():
+    blocked = np.zeros((1000, 1000), dtype=bool)  # 50 x 50 m at 0.05 m
+    blocked[500, :900] = True  # a wall one map cell thin, with a 5 m gap at the east end
+    coarser = GlobalPath(blocked, RES, (0.0, 0.0), (5.0, 45.0), 0.25, GlobalPathConfig(max_cells=60_000))
+    assert coarser.field.size <= 60_000 and coarser.cell == pytest.approx(0.25)
+    capped = GlobalPath(blocked, RES, (0.0, 0.0), (5.0, 45.0), 0.25, GlobalPathConfig(max_cells=1_000))
+    assert capped.cell == pytest.approx(0.3)  # the robot's radius plus one map cell, at most
+    for path in (coarser, capped):
+        route = path.route(5.0, 5.0)
+        assert route[-1] == (5.0, 45.0) and max(p[0] for p in route) > 45.0  # round the wall's end

@@ -311,3 +311,25 @@ def test_a_global_path_without_a_map_warns_and_steers_at_the_goal():
 def test_an_unknown_global_path_key_is_refused_with_the_keys():
     with pytest.raises(ValueError, match="lookahed.*lookahead"):
         GazeboEnvConfig(global_path=True, global_path_config={"lookahed": 3.0})
+
+
+def test_a_new_map_mid_episode_replans_the_running_route():
+    world = World.load("test3")
+    core, recorder = make_core(max_steps=50, first_seed=3, global_path=True)
+    core.on_map(world.grid)
+    fake = FakeWorld(world, 3, core)
+    core.start()
+    fake.answer_reset(recorder.resets.pop(0))
+    assert core.phase == RUNNING
+    old = core.route
+    before = old.waypoint(fake.sim.pose.x, fake.sim.pose.y)
+    from drl_nav.sim.occupancy import OccupancyGrid
+
+    values = world.grid.values.copy()
+    row, col = world.grid.world_to_cell(*before)
+    values[max(row - 12, 0):row + 12, max(col - 12, 0):col + 12] = 100  # a wall where the route ran
+    closed = OccupancyGrid(values, world.grid.resolution, world.grid.origin)
+    core.on_map(closed)  # as a SLAM node's next map arrives
+    assert core.route is not old and core.route.goal == old.goal
+    assert core.tracker.waypoint == core.route.guide
+    assert core.route.waypoint(fake.sim.pose.x, fake.sim.pose.y) != before

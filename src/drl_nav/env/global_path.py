@@ -36,6 +36,11 @@ class GlobalPathConfig:
     """Distance along the route from the robot to the waypoint, m."""
     cell: float = 0.1
     """Side of the planner's grid cells, m (the map is coarsened to it, narrow openings kept open)."""
+    max_cells: int = 100_000
+    """Largest planner grid, in cells: a larger map (over 31 x 31 m at 0.1 m) is planned on coarser cells, since a
+    plan's time grows with the grid (some 30 ms at 200 x 200 cells, 0.3 s at 316 x 316, a second at 500 x 500 on
+    a busy 2-core machine).  A cell never grows beyond the robot's radius plus one map cell, so that no wall,
+    however thin, drops out of the coarser grid; the largest maps may then exceed this."""
     clearance: float = 0.6
     """Moves closer than this to an obstacle's edge (beyond the robot's radius) cost more, m; 0: shortest route."""
     clearance_cost: float = 3.0
@@ -49,9 +54,10 @@ class GlobalPathConfig:
     once)."""
 
     def __post_init__(self) -> None:
-        if isinstance(self.replan_period, bool) or int(self.replan_period) != self.replan_period \
-                or self.replan_period < 1:
-            raise ValueError("replan_period must be an integer >= 1, got %r" % (self.replan_period,))
+        for name in ("replan_period", "max_cells"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value or value < 1:
+                raise ValueError("%s must be an integer >= 1, got %r" % (name, value))
         for name in ("lookahead", "cell"):
             if not 0.0 < getattr(self, name) < math.inf:
                 raise ValueError("%s must be positive and finite, got %r" % (name, getattr(self, name)))
@@ -72,6 +78,11 @@ class GlobalPath:
                  goal_xy: Sequence[float], robot_radius: float, config: Optional[GlobalPathConfig] = None) -> None:
         self.config = config or GlobalPathConfig()
         factor = max(1, int(round(self.config.cell / resolution)))
+        cells = blocked.shape[0] * blocked.shape[1]
+        # A coarse cell is free when any of its map cells is.  Every blocked map cell blocks a band 2 radii plus
+        # one cell wide, which holds a whole coarse cell only up to this factor.
+        keeps_walls = max(factor, int(robot_radius / resolution) + 1)
+        factor = max(factor, min(int(math.ceil(math.sqrt(cells / self.config.max_cells))), keeps_walls))
         self.cell = resolution * factor
         self.origin = (float(origin_xy[0]), float(origin_xy[1]))
         self.goal = (float(goal_xy[0]), float(goal_xy[1]))

@@ -450,9 +450,13 @@ class GazeboEnvCore:
         ))
 
     def on_map(self, grid: Any) -> None:
-        """The static map (a :class:`drl_nav.sim.occupancy.OccupancyGrid`) for ``global_path``'s planner; the
-        next episode plans on it."""
+        """The static map (a :class:`drl_nav.sim.occupancy.OccupancyGrid`) for ``global_path``'s planner. A
+        running episode plans its route again on it (a SLAM node sends its map every few seconds), and so does
+        every later episode."""
         self.map_grid = grid
+        if self.route is not None and self.phase == RUNNING:
+            self.route = GlobalPath.on_grid(grid, self.route.goal, self.robot_radius, self.planner)
+            self.tracker.waypoint = self.route.guide
 
     def _plan_route(self, goal: Tuple[float, float]) -> Optional[GlobalPath]:
         planner = self.planner
