@@ -172,3 +172,14 @@ def test_a_large_map_is_planned_on_coarser_cells_up_to_max_cells_and_keeps_thin_
     for path in (coarser, capped):
         route = path.route(5.0, 5.0)
         assert route[-1] == (5.0, 45.0) and max(p[0] for p in route) > 45.0  # round the wall's end
+
+
+def test_route_distance_reads_the_route_s_length_along_the_waypoint_s_bearing():
+    plain = GlobalPath(walled_room(), RES, (0.0, 0.0), (1.0, 6.0), 0.25)
+    far = GlobalPath(walled_room(), RES, (0.0, 0.0), (1.0, 6.0), 0.25, GlobalPathConfig(route_distance=True))
+    scan = ring_scan(1.0, 2.0, 0.0, (9.0, 9.0))  # sees nothing off the map
+    waypoint, point = plain.guide(pose(1.0, 2.0), scan), far.guide(pose(1.0, 2.0), scan)
+    route = far.route(1.0, 2.0)
+    length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(route, route[1:]))
+    assert math.hypot(point[0] - 1.0, point[1] - 2.0) == pytest.approx(length)
+    assert math.atan2(point[1] - 2.0, point[0] - 1.0) == pytest.approx(math.atan2(waypoint[1] - 2.0, waypoint[0] - 1.0))

@@ -49,6 +49,9 @@ class GlobalPathConfig:
     obstacle_range: float = 4.0
     """Laser returns up to this far mark obstacles, and beams clear the cells they cross up to it, m; 0: the
     planner uses the map alone."""
+    route_distance: bool = False
+    """The state's goal distance is the route's remaining length, its bearing the waypoint's (the point handed
+    to the state lies that far along the waypoint's bearing); false: the waypoint's own distance and bearing."""
     replan_period: int = 10
     """Scans between replans when the marks changed but the route is not blocked (a blocked route replans at
     once)."""
@@ -186,7 +189,15 @@ class GlobalPath:
         x, y = float(pose.x), float(pose.y)
         if self.config.obstacle_range > 0.0 and scan is not None:
             self.observe(x, y, float(pose.yaw), scan)
-        return self.waypoint(x, y)
+        if not self.config.route_distance:
+            return self.waypoint(x, y)
+        route = self.route(x, y)
+        waypoint = self.route(x, y, self.config.lookahead)[-1]
+        length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(route, route[1:]))
+        ahead = math.hypot(waypoint[0] - x, waypoint[1] - y)
+        if ahead <= 0.0:
+            return waypoint
+        return x + (waypoint[0] - x) * length / ahead, y + (waypoint[1] - y) * length / ahead
 
     def observe(self, x: float, y: float, yaw: float, scan: Any) -> None:
         """Mark and clear with one scan taken at (x, y, yaw), and plan again if that is due."""
