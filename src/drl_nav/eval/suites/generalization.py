@@ -137,7 +137,8 @@ def run_generalization(models: Sequence[str], out: str, config: GeneralizationCo
     table = format_table(agents, metrics, columns)
     with open(os.path.join(out, "generalization.md"), "w") as handle:
         handle.write(table)
-    plot_success(agents, metrics, columns, os.path.join(out, "success_per_family.png"))
+    plot_success(agents, metrics, columns, os.path.join(out, "success_per_family.png"),
+                 along_route=global_path is not None)
     if progress:
         print(table, file=sys.stderr)
     return metrics
@@ -196,8 +197,9 @@ def _percent(rate: float) -> str:
 
 
 def plot_success(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, dict]], columns: List[str],
-                 path: str) -> str:
-    """Grouped bars: success rate per family (and overall, and each paper world), one bar per agent."""
+                 path: str, along_route: bool = False) -> str:
+    """Grouped bars: success rate per family (and overall, and each paper world), one bar per agent;
+    ``along_route``: the agents were steered along a global route (said in the title)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -218,7 +220,8 @@ def plot_success(agents: Sequence[EvaluatedAgent], metrics: Dict[str, Dict[str, 
     ax.set_xticklabels(columns)
     ax.set_ylim(0, 110)
     ax.set_ylabel("success rate (%)")
-    ax.set_title("Generalization suite: success per world family and in the paper's test worlds")
+    ax.set_title("Generalization suite: success per world family and in the paper's test worlds"
+                 + (", every agent steered along a global route on the map" if along_route else ""))
     if OVERALL in columns:  # the generated families and their overall | the paper's worlds
         ax.axvline(columns.index(OVERALL) + 0.5, color="#999999", linewidth=0.8, linestyle=":")
     ax.grid(axis="y", alpha=0.3)
