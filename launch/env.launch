@@ -22,7 +22,7 @@
   <arg name="v_max" default="" doc="Largest forward speed, m/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="control_period" default="" doc="Sim time between two control steps, s, shared by every node (robot_limits); empty = the default."/>
-  <arg name="global_path" default="false" doc="Steer the agent at a waypoint 2 m along a global route over /map (laser marks included) instead of straight at the goal; the route is robot/global_plan (docs/global_path.md)."/>
+  <arg name="global_path" default="false" doc="false; true: steer the agent at a waypoint 2 m along a global route over /map (laser marks included) instead of straight at the goal; scan: the same with no map, the route planned round the walls the laser has seen. The route is robot/global_plan (docs/global_path.md)."/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -52,7 +52,8 @@
     <param name="max_episodes" value="$(arg max_episodes)"/>
     <param name="wait_for_agent" value="$(arg wait_for_agent)"/>
     <param name="log_episodes" value="$(arg verbose)"/>
-    <param name="global_path" value="$(arg global_path)"/>
+    <param name="global_path" value="$(eval bool(arg('global_path')))"/>
+    <param name="global_path_config/use_map" value="$(eval arg('global_path') != 'scan')"/>
     <rosparam param="wait_for_subscribers" subst_value="true">$(arg wait_for_subscribers)</rosparam>
     <param if="$(eval int(arg('max_steps')) > 0)" name="env/max_steps" value="$(arg max_steps)"/>
     <remap from="nav_state" to="$(arg robot)/nav_state"/>

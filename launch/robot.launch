@@ -23,7 +23,7 @@
   <arg name="v_max" default="" doc="Largest forward speed, m/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="control_period" default="" doc="Sim time between two control steps, s, shared by every node (robot_limits); empty = the default."/>
-  <arg name="global_path" default="false" doc="Steer the agent at a waypoint 2 m along a global route over the map topic (map_server or SLAM, laser marks included) instead of straight at the goal; needs odometry poses in that map's frame (map_frame), e.g. a localisation's pose as odom. The route is robot/global_plan (docs/global_path.md)."/>
+  <arg name="global_path" default="false" doc="false; true: steer the agent at a waypoint 2 m along a global route over the map topic (map_server or SLAM, laser marks included) instead of straight at the goal, which needs odometry poses in that map's frame (map_frame), e.g. a localisation's pose as odom; scan: the same with no map, the route planned round the walls the laser has seen (odometry's frame is enough). The route is robot/global_plan (docs/global_path.md)."/>
   <arg name="map" default="/map" doc="With global_path: the nav_msgs/OccupancyGrid topic the route is planned on."/>
   <arg name="rviz" default="false" doc="Open rviz here (set its Fixed Frame to map_frame); usually it runs on the operator's machine."/>
 
@@ -43,7 +43,8 @@
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="env/laser_collision_range" value="$(arg laser_collision_range)"/>
     <param name="env/sector_fov_deg" value="$(arg sector_fov_deg)"/>
-    <param name="global_path" value="$(arg global_path)"/>
+    <param name="global_path" value="$(eval bool(arg('global_path')))"/>
+    <param name="global_path_config/use_map" value="$(eval arg('global_path') != 'scan')"/>
     <remap from="scan" to="$(arg scan)"/>
     <remap from="map" to="$(arg map)"/>
     <remap from="odom" to="$(arg odom)"/>

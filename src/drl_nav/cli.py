@@ -353,10 +353,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="--suite barn: all (default), train, validation (the named split), or indices like 1,5,10-20")
     ev.add_argument("--runs", type=positive_int, default=None,
                     help="--suite: runs per world (barn default 2: nominal + one with 0.02 m laser noise)")
-    ev.add_argument("--global-path", action="store_true",
-                    help="steer every agent to a waypoint on a global route over the world's map (a costmap-style "
-                         "planner, laser marks included) instead of straight to the goal; the state stays the "
-                         "paper's 24 values (docs/global_path.md)")
+    ev.add_argument("--global-path", nargs="?", const="map", choices=("map", "scan"), default=None,
+                    help="steer every agent to a waypoint on a global route instead of straight to the goal; the "
+                         "state stays the paper's 24 values (docs/global_path.md). map (the default): planned on "
+                         "the world's map, laser marks included; scan: no map, only the walls the laser has seen")
     ev.add_argument("--lookahead", type=positive_float, default=None, metavar="M",
                     help="--global-path: the waypoint's distance along the route, m (default 2.0)")
     ev.add_argument("--footprint-radius", type=float, default=None,

@@ -183,3 +183,90 @@ def test_route_distance_reads_the_route_s_length_along_the_waypoint_s_bearing():
     length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(route, route[1:]))
     assert math.hypot(point[0] - 1.0, point[1] - 2.0) == pytest.approx(length)
     assert math.atan2(point[1] - 2.0, point[0] - 1.0) == pytest.approx(math.atan2(waypoint[1] - 2.0, waypoint[0] - 1.0))
+
+
+def closed_room() -> np.ndarray:
+    """:func:`walled_room` with walls all round."""
+    blocked = walled_room()
+    blocked[:2, :], blocked[-2:, :], blocked[:, :2], blocked[:, -2:] = True, True, True, True
+    return blocked
+
+
+def cast_scan(blocked, x, y, yaw, range_max=4.0, n=180):
+    """A 180-degree scan from (x, y, yaw) against ``blocked`` (at RES), marched in 0.01 m steps."""
+    angles = -math.pi / 2 + math.pi * np.arange(n) / (n - 1)
+    ranges = np.full(n, np.inf)
+    for i, angle in enumerate(angles):
+        for r in np.arange(0.01, range_max, 0.01):
+            row, col = int((y + r * math.sin(angle + yaw)) / RES), int((x + r * math.cos(angle + yaw)) / RES)
+            if not (0 <= row < blocked.shape[0] and 0 <= col < blocked.shape[1]) or blocked[row, col]:
+                ranges[i] = r
+                break
+    return Scan(angle_min=-math.pi / 2, angle_max=math.pi / 2, angle_increment=math.pi / (n - 1),
+                range_min=0.1, range_max=range_max, ranges=ranges)
+
+
+def test_without_a_map_the_route_runs_straight_until_the_laser_sees_a_wall_then_round_what_it_saw():
+    config = GlobalPathConfig(use_map=False)
+    path = GlobalPath.unknown((1.0, 2.0), (1.0, 6.0), 0.25, config)
+    assert path.cell == pytest.approx(0.1)
+    assert path.origin == pytest.approx((1.0 - 8.0, 2.0 - 8.0)) and path.field.shape == (200, 160)
+    assert all(abs(p[0] - 1.0) < 0.11 for p in path.route(1.0, 2.0))  # nothing known: straight at the goal
+    seen = closed_room()
+    path.guide(pose(1.0, 2.0, math.pi / 2), cast_scan(seen, 1.0, 2.0, math.pi / 2))
+    assert path.marked.sum() > 50 and path.replans == 1  # the wall ahead blocked the route: replanned at once
+    route = path.route(1.0, 2.0)
+    assert route[-1] == (1.0, 6.0)
+    xs, ys = np.array([p[0] for p in route]), np.array([p[1] for p in route])
+    crossing = xs[np.flatnonzero((ys[:-1] < 4.0) & (ys[1:] >= 4.0))[0]]
+    # the wall seen 2 m ahead runs from the west wall to x = 4.4 m (4 m range); the route passes one seen end
+    # (round the east end, or west beyond the stretch of the west wall the laser saw): never through it
+    assert crossing < 0.0 or crossing > 4.2
+
+
+def test_without_a_map_a_waypoint_follower_finds_the_door_it_could_not_see():
+    """Drive a unicycle (pure pursuit, no obstacle avoidance of its own) at a waypoint 0.5 m ahead, with the
+    walls known only through a 4 m, 180-degree laser: it leaves the straight line, runs along the wall as it
+    comes into view, and passes the door to the goal."""
+    seen = closed_room()
+    path = GlobalPath.unknown((1.0, 2.0), (1.0, 6.0), 0.25, GlobalPathConfig(use_map=False, lookahead=0.5))
+    x, y, yaw = 1.0, 2.0, math.pi / 2
+    for _ in range(1500):
+        wx, wy = path.guide(pose(x, y, yaw), cast_scan(seen, x, y, yaw, n=60))
+        turn = (math.atan2(wy - y, wx - x) - yaw + math.pi) % (2 * math.pi) - math.pi
+        yaw += max(-0.3, min(0.3, turn))
+        speed = 0.1 if abs(turn) < 0.5 else 0.0
+        x, y = x + speed * math.cos(yaw), y + speed * math.sin(yaw)
+        assert not seen[int(y / RES), int(x / RES)]  # never inside a wall
+        if math.hypot(x - 1.0, y - 6.0) < 0.3:
+            break
+    assert math.hypot(x - 1.0, y - 6.0) < 0.3
+
+
+def test_use_map_false_needs_the_laser():
+    with pytest.raises(ValueError, match="obstacle_range"):
+        GlobalPathConfig(use_map=False, obstacle_range=0.0)
+
+
+def test_navenv_without_a_map_plans_on_free_ground_around_the_start_and_the_goal():
+    from drl_nav.env import NavEnv
+
+    env = NavEnv.from_world("test3", seed=0, global_path=GlobalPathConfig(use_map=False))
+    env.reset(seed=0)
+    start, goal = env.episode.start, env.episode.goal
+    assert env.global_path.origin == pytest.approx((min(start.x, goal[0]) - 8.0, min(start.y, goal[1]) - 8.0))
+    assert env.global_path.marked.any()  # the first scan's walls, and nothing of the map
+    assert env.global_path._map_free[3:-3, 3:-3].all()  # free ground inside a ring at the grid's edge
+
+
+@pytest.mark.parametrize("argv, expected", [([], None), (["--global-path"], True), (["--global-path", "map"], True),
+                                            (["--global-path", "scan", "--lookahead", "3"], False)])
+def test_the_cli_s_global_path_takes_map_or_scan(argv, expected):
+    from drl_nav.cli import build_parser
+    from drl_nav.eval.suites.registry import global_path_from_cli
+
+    args = build_parser().parse_args(["evaluate", "--model", "dwa", "--out", "x"] + argv)
+    config = global_path_from_cli(args)
+    assert (config is None) if expected is None else (config.use_map is expected)
+    if "--lookahead" in argv:
+        assert config.lookahead == 3.0

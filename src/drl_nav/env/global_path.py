@@ -12,6 +12,11 @@ made) enter through the laser, as in a costmap's obstacle layer: every scan mark
 ``obstacle_range`` as obstacles and clears the cells its beams pass through, and the route is planned again
 when a new mark blocks it (at once) or when the marks have changed at all (at most every ``replan_period``
 scans).  A route that the marks close completely falls back to the map alone.
+
+Without a map (``use_map`` false) the planner starts from free ground around the start and the goal and
+learns every wall from the laser's marks, as ``move_base`` does with an empty costmap in an unknown building:
+the route runs straight at the goal until walls are seen, then around them, and the marks it keeps are the
+robot's memory of where it has been.  Nothing but the robot's own scans, poses and goal enters it.
 """
 from __future__ import annotations
 
@@ -19,10 +24,9 @@ import math
 from dataclasses import dataclass
 from typing import Any, List, Optional, Sequence, Tuple
 
-import cv2
 import numpy as np
 
-from ..sim.geometry import coarsen_any, distance_to_blocked, inflate
+from ..sim.geometry import coarsen_any, distance_to_blocked, grid_cell, inflate, nearest_cell
 from ..sim.shortest_path import distance_field
 
 _NEIGHBOURS = [(dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
@@ -55,13 +59,21 @@ class GlobalPathConfig:
     replan_period: int = 10
     """Scans between replans when the marks changed but the route is not blocked (a blocked route replans at
     once)."""
+    use_map: bool = True
+    """Plan on the world's map (a map_server or SLAM map); false: on free ground that only the laser's marks
+    block (see the module docstring)."""
+    unknown_margin: float = 8.0
+    """Without a map: how far the planner's free ground reaches beyond the box around the start and the goal,
+    m."""
 
     def __post_init__(self) -> None:
         for name in ("replan_period", "max_cells"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value or value < 1:
                 raise ValueError("%s must be an integer >= 1, got %r" % (name, value))
-        for name in ("lookahead", "cell"):
+        if not self.use_map and self.obstacle_range <= 0.0:
+            raise ValueError("use_map false needs obstacle_range > 0: the laser's marks are all the planner knows")
+        for name in ("lookahead", "cell", "unknown_margin"):
             if not 0.0 < getattr(self, name) < math.inf:
                 raise ValueError("%s must be positive and finite, got %r" % (name, getattr(self, name)))
         for name in ("clearance", "clearance_cost", "obstacle_range"):
@@ -121,11 +133,7 @@ class GlobalPath:
         nearest = None
         if routed.any() and not routed.all():
             # A robot standing where its centre may not (against a wall) starts from the nearest routed cell.
-            _, labels = cv2.distanceTransformWithLabels((~routed).astype(np.uint8), cv2.DIST_L2, 5,
-                                                        labelType=cv2.DIST_LABEL_PIXEL)
-            flat = np.zeros(int(labels.max()) + 1, dtype=np.int64)
-            flat[labels[routed]] = np.flatnonzero(routed)
-            nearest = flat[labels]
+            nearest = nearest_cell(routed)
         self.field, self._nearest = field, nearest
         self.reachable = bool(routed.sum() > 1)
         """False when the goal's cell has no free neighbour on this map: every waypoint is then the goal."""
@@ -137,12 +145,29 @@ class GlobalPath:
         """The route on a :class:`drl_nav.sim.occupancy.OccupancyGrid` (unknown cells count as blocked)."""
         return cls(grid.blocked, grid.resolution, grid.origin[:2], goal_xy, robot_radius, config)
 
+    @classmethod
+    def unknown(cls, start_xy: Sequence[float], goal_xy: Sequence[float], robot_radius: float,
+                config: Optional[GlobalPathConfig] = None) -> GlobalPath:
+        """The route with no map (``use_map`` false): free ground over the box around ``start_xy`` and
+        ``goal_xy`` grown by ``unknown_margin``, on the planner's cells."""
+        config = config or GlobalPathConfig(use_map=False)
+        margin = config.unknown_margin
+        low = (min(start_xy[0], goal_xy[0]) - margin, min(start_xy[1], goal_xy[1]) - margin)
+        size = (abs(start_xy[0] - goal_xy[0]) + 2.0 * margin, abs(start_xy[1] - goal_xy[1]) + 2.0 * margin)
+        shape = (int(math.ceil(size[1] / config.cell)), int(math.ceil(size[0] / config.cell)))
+        return cls(np.zeros(shape, dtype=bool), config.cell, low, goal_xy, robot_radius, config)
+
+    @classmethod
+    def for_episode(cls, grid, start_xy: Sequence[float], goal_xy: Sequence[float], robot_radius: float,
+                    config: GlobalPathConfig) -> GlobalPath:
+        """The route of one episode: on ``grid`` (an OccupancyGrid) with ``use_map``, else :meth:`unknown`."""
+        if config.use_map:
+            return cls.on_grid(grid, goal_xy, robot_radius, config)
+        return cls.unknown(start_xy, goal_xy, robot_radius, config)
+
     def cell_of(self, x: float, y: float, shape=None) -> Tuple[int, int]:
         """(row, col) of the planner cell holding (x, y), clamped onto the grid."""
-        height, width = shape if shape is not None else self.field.shape
-        row = min(max(int((y - self.origin[1]) // self.cell), 0), height - 1)
-        col = min(max(int((x - self.origin[0]) // self.cell), 0), width - 1)
-        return row, col
+        return grid_cell(x, y, self.origin, self.cell, shape if shape is not None else self.field.shape)
 
     def _centre(self, row: int, col: int) -> Tuple[float, float]:
         return self.origin[0] + (col + 0.5) * self.cell, self.origin[1] + (row + 0.5) * self.cell

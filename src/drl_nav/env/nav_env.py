@@ -77,8 +77,9 @@ class NavEnv:
         scan = sim.scan()
         waypoint = None
         if self.global_path_config is not None:
-            self.global_path = GlobalPath.on_grid(self.world.grid, episode.goal, self.sim_config.robot.radius,
-                                                  self.global_path_config)
+            self.global_path = GlobalPath.for_episode(
+                self.world.grid, (episode.start.x, episode.start.y), episode.goal, self.sim_config.robot.radius,
+                self.global_path_config)
             waypoint = self.global_path.guide
         state = self.tracker.reset(scan, sim.pose, sim.twist, episode.goal, waypoint)
         info = self._info(OUTCOME_RUNNING)

@@ -12,10 +12,9 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-import cv2
 import numpy as np
 
-from ..sim.geometry import coarsen_any, inflate
+from ..sim.geometry import coarsen_any, grid_cell, inflate, nearest_cell
 from ..sim.shortest_path import distance_field
 
 
@@ -35,17 +34,10 @@ class PathDistance:
         # Cells the footprint's centre cannot reach (next to walls) take their nearest finite neighbour's value.
         finite = np.isfinite(self.field)
         if finite.any() and not finite.all():
-            _, labels = cv2.distanceTransformWithLabels((~finite).astype(np.uint8), cv2.DIST_L2, 5,
-                                                        labelType=cv2.DIST_LABEL_PIXEL)
-            values = np.zeros(labels.max() + 1)
-            values[labels[finite]] = self.field[finite]
-            self.field = np.where(finite, self.field, values[labels])
+            self.field = np.where(finite, self.field, self.field.ravel()[nearest_cell(finite)])
 
     def _cell_of(self, x: float, y: float, shape=None) -> tuple:
-        shape = shape if shape is not None else self.field.shape
-        row = min(max(int((y - self.origin[1]) // self.cell), 0), shape[0] - 1)
-        col = min(max(int((x - self.origin[0]) // self.cell), 0), shape[1] - 1)
-        return row, col
+        return grid_cell(x, y, self.origin, self.cell, shape if shape is not None else self.field.shape)
 
     def __call__(self, x: float, y: float) -> float:
         """Path distance from (x, y) to the goal, m: the field interpolated bilinearly between cell centres (so

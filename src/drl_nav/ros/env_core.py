@@ -29,9 +29,10 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any, Deque, Dict, List, NamedTuple, Optional, Tuple
 
+from ..config import build_config
 from ..env import OUTCOME_RUNNING, EnvConfig, EpisodeTracker
 from ..env.global_path import GlobalPath, GlobalPathConfig
 from ..env.state import goal_distance_and_angle
@@ -110,11 +111,7 @@ class GazeboEnvConfig:
             raise ValueError("max_episodes must be >= 0")
         seeds = self.episode_seeds
         self.episode_seeds = [int(seeds)] if isinstance(seeds, int) else [int(seed) for seed in seeds]
-        unknown = sorted(set(self.global_path_config) - {f.name for f in fields(GlobalPathConfig)})
-        if unknown:
-            raise ValueError("global_path_config: unknown keys %s; keys: %s" % (
-                ", ".join(unknown), ", ".join(f.name for f in fields(GlobalPathConfig))))
-        GlobalPathConfig(**self.global_path_config)  # its own checks, before any episode
+        build_config(GlobalPathConfig, self.global_path_config, source="global_path_config")  # before any episode
 
     def seed_of_reset(self, n: int) -> int:
         """Seed of the n-th reset (1-based): ``episode_seeds``, else ``first_seed`` for the first, else -1."""
@@ -250,7 +247,8 @@ class GazeboEnvCore:
         self._last_pose: Any = None
         self._last_state_stamp: Optional[int] = None
         self._dropped_seen = 0
-        self.planner = GlobalPathConfig(**config.global_path_config) if config.global_path else None
+        self.planner = (build_config(GlobalPathConfig, config.global_path_config, source="global_path_config")
+                        if config.global_path else None)
         """The global planner's config with ``config.global_path``, else None."""
         self.robot_radius = SimConfig().robot.radius
         """The footprint the global route is planned for, m."""
@@ -424,7 +422,7 @@ class GazeboEnvCore:
 
     def _start(self, observation: Observation) -> None:
         goal = self._start_goal
-        self.route = self._plan_route(goal)
+        self.route = self._plan_route(observation.pose, goal)
         try:
             state = self.tracker.reset(observation.scan, observation.pose, observation.twist, goal,
                                        None if self.route is None else self.route.guide)
@@ -452,16 +450,18 @@ class GazeboEnvCore:
     def on_map(self, grid: Any) -> None:
         """The static map (a :class:`drl_nav.sim.occupancy.OccupancyGrid`) for ``global_path``'s planner. A
         running episode plans its route again on it (a SLAM node sends its map every few seconds), and so does
-        every later episode."""
+        every later episode.  Without ``use_map`` the planner ignores it."""
         self.map_grid = grid
-        if self.route is not None and self.phase == RUNNING:
+        if self.route is not None and self.phase == RUNNING and self.planner.use_map:
             self.route = GlobalPath.on_grid(grid, self.route.goal, self.robot_radius, self.planner)
             self.tracker.waypoint = self.route.guide
 
-    def _plan_route(self, goal: Tuple[float, float]) -> Optional[GlobalPath]:
+    def _plan_route(self, pose: Any, goal: Tuple[float, float]) -> Optional[GlobalPath]:
         planner = self.planner
         if planner is None:
             return None
+        if not planner.use_map:
+            return GlobalPath.unknown((pose.x, pose.y), goal, self.robot_radius, planner)
         if self.map_grid is None:
             self.outputs.warn("no_map", "global_path: no map received yet; this episode steers straight at the goal")
             return None

@@ -87,6 +87,24 @@ def distance_to_blocked(blocked: np.ndarray) -> np.ndarray:
     return cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
 
 
+def nearest_cell(mask: np.ndarray) -> np.ndarray:
+    """Per cell, the flat index of the nearest ``mask`` cell (cv2's 5 x 5 Euclidean approximation); a ``mask``
+    cell is its own nearest.  ``mask`` must hold at least one true cell."""
+    _, labels = cv2.distanceTransformWithLabels((~mask).astype(np.uint8), cv2.DIST_L2, 5,
+                                                labelType=cv2.DIST_LABEL_PIXEL)
+    flat = np.zeros(int(labels.max()) + 1, dtype=np.int64)
+    flat[labels[mask]] = np.flatnonzero(mask)
+    return flat[labels]
+
+
+def grid_cell(x: float, y: float, origin_xy, cell: float, shape) -> tuple:
+    """(row, col) of the cell of side ``cell`` holding (x, y) on a grid of ``shape`` whose cell (0, 0) has its
+    lower-left corner at ``origin_xy``, clamped onto the grid."""
+    row = min(max(int((y - origin_xy[1]) // cell), 0), shape[0] - 1)
+    col = min(max(int((x - origin_xy[0]) // cell), 0), shape[1] - 1)
+    return row, col
+
+
 def same_component(free: np.ndarray, a_rc, b_rc) -> bool:
     """True when cells ``a_rc`` and ``b_rc`` (row, col) are 8-connected through ``free`` cells."""
     h, w = free.shape

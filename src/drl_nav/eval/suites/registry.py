@@ -108,13 +108,16 @@ def run_suite(name: str, options: SuiteOptions) -> Dict[str, Any]:
 
 
 def global_path_from_cli(args: Any) -> Optional[GlobalPathConfig]:
-    """``evaluate --global-path [--lookahead M]`` as a config; None without ``--global-path``."""
+    """``evaluate --global-path [map|scan] [--lookahead M]`` as a config; None without ``--global-path``."""
     lookahead = getattr(args, "lookahead", None)
     if not getattr(args, "global_path", False):
         if lookahead is not None:
             raise ConfigError("--lookahead sets the waypoint of --global-path; give --global-path too")
         return None
-    return GlobalPathConfig() if lookahead is None else GlobalPathConfig(lookahead=float(lookahead))
+    values = {"use_map": args.global_path != "scan"}
+    if lookahead is not None:
+        values["lookahead"] = float(lookahead)
+    return GlobalPathConfig(**values)
 
 
 def suite_from_cli(args: Any) -> int:
