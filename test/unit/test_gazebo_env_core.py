@@ -297,6 +297,23 @@ def test_with_a_global_path_the_stream_matches_navenv_steered_the_same_way():
     assert core.route is not None and core.route.goal == tuple(fake.sim.episode.goal)
 
 
+def test_a_scan_only_global_path_needs_no_map_and_matches_navenv():
+    from drl_nav.env.global_path import GlobalPathConfig
+
+    world = World.load("test3")
+    core, recorder = make_core(max_steps=30, first_seed=3, global_path=True,
+                               global_path_config={"use_map": False})
+    core.on_map(world.grid)  # a map is ignored: the route knows only what the laser has seen
+    fake = FakeWorld(world, 3, core)
+    run_lockstep(world, core, recorder, fake, lambda episode, step: [0.5, 0.2], episodes=1)
+    assert recorder.warnings == []
+    env = NavEnv(world, EnvConfig(max_steps=30), seed=3, global_path=GlobalPathConfig(use_map=False))
+    expected = [env.reset()[0]] + [env.step([0.5, 0.2])[0] for _ in range(30)]
+    got = [s.state for s in recorder.states][:len(expected)]
+    np.testing.assert_allclose(np.array(got), np.array(expected), atol=1e-6)
+    assert core.route is not None and core.route.marked.any()
+
+
 def test_a_global_path_without_a_map_warns_and_steers_at_the_goal():
     world = World.load("train")
     core, recorder = make_core(max_steps=5, first_seed=1, global_path=True)
