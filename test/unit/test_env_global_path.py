@@ -270,3 +270,27 @@ def test_the_cli_s_global_path_takes_map_or_scan(argv, expected):
     assert (config is None) if expected is None else (config.use_map is expected)
     if "--lookahead" in argv:
         assert config.lookahead == 3.0
+
+
+def test_line_of_sight_keeps_the_waypoint_from_lying_across_a_corner():
+    from drl_nav.sim.geometry import inflate
+
+    blocked = np.ones((120, 120), dtype=bool)  # 6 x 6 m of rock with an L of 1 m corridors
+    blocked[20:40, 0:100] = False  # y 1-2 m, x 0-5 m
+    blocked[20:100, 80:100] = False  # x 4-5 m, y 1-5 m
+    footprint = inflate(blocked, 0.15 / RES)  # the robot's 0.25 m, less one 0.1 m planner cell
+
+    def crosses_rock(a, b):
+        t = np.linspace(0.0, 1.0, 200)
+        rows = ((a[1] + t * (b[1] - a[1])) / RES).astype(int)
+        cols = ((a[0] + t * (b[0] - a[0])) / RES).astype(int)
+        return bool(footprint[rows, cols].any())
+
+    plain = GlobalPath(blocked, RES, (0.0, 0.0), (4.5, 4.5), 0.25, GlobalPathConfig(clearance=0.0))
+    sighted = GlobalPath(blocked, RES, (0.0, 0.0), (4.5, 4.5), 0.25,
+                         GlobalPathConfig(clearance=0.0, line_of_sight=True))
+    robot = (3.0, 1.5)
+    assert crosses_rock(robot, plain.waypoint(*robot))  # 2 m along the route: round the corner
+    waypoint = sighted.waypoint(*robot)
+    assert not crosses_rock(robot, waypoint) and math.hypot(waypoint[0] - 3.0, waypoint[1] - 1.5) > 0.8
+    assert sighted.waypoint(4.5, 1.5) == plain.waypoint(4.5, 1.5)  # at the corner the line is clear again

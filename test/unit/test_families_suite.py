@@ -32,6 +32,17 @@ def test_validation_world_seeds_never_meet_the_training_seeds():
         seen |= set(seeds)
 
 
+def test_development_world_seeds_are_training_seeds_apart_from_the_suite_s():
+    seen = set()
+    for family in family_names():
+        seeds = validation_world_seeds(family, 25, "development")
+        assert all(s in TRAINING_SEEDS for s in seeds) and not set(seeds) & set(validation_world_seeds(family, 25))
+        assert not seen & set(seeds)
+        seen |= set(seeds)
+    with pytest.raises(ValueError, match="world_seeds"):
+        GeneralizationConfig(world_seeds="training")
+
+
 @pytest.mark.slow
 def test_suite_plays_every_family_and_writes_metrics_table_and_figure(tmp_path):
     config = GeneralizationConfig(worlds_per_family=2, episodes_per_world=1, paper_worlds=("test2",),

@@ -59,6 +59,9 @@ class GlobalPathConfig:
     replan_period: int = 10
     """Scans between replans when the marks changed but the route is not blocked (a blocked route replans at
     once)."""
+    line_of_sight: bool = False
+    """The waypoint is the farthest route point within ``lookahead`` that the robot's footprint reaches in a straight
+    line over the planner's grid, so that it never lies across a corner; false: the point ``lookahead`` along."""
     use_map: bool = True
     """Plan on the world's map (a map_server or SLAM map); false: on free ground that only the laser's marks
     block (see the module docstring)."""
@@ -134,7 +137,7 @@ class GlobalPath:
         if routed.any() and not routed.all():
             # A robot standing where its centre may not (against a wall) starts from the nearest routed cell.
             nearest = nearest_cell(routed)
-        self.field, self._nearest = field, nearest
+        self.field, self._nearest, self._free = field, nearest, free
         self.reachable = bool(routed.sum() > 1)
         """False when the goal's cell has no free neighbour on this map: every waypoint is then the goal."""
         return True
@@ -204,8 +207,28 @@ class GlobalPath:
         return points
 
     def waypoint(self, x: float, y: float) -> Tuple[float, float]:
-        """The point ``lookahead`` m along the route from (x, y), or the goal when it is closer."""
-        return self.route(x, y, self.config.lookahead)[-1]
+        """The point ``lookahead`` m along the route from (x, y), or the goal when it is closer (with
+        ``line_of_sight``, the farthest route point up to there in a straight line from (x, y))."""
+        points = self.route(x, y, self.config.lookahead)
+        if not self.config.line_of_sight or len(points) <= 2:
+            return points[-1]
+        for point in reversed(points[2:]):
+            if self._in_line(x, y, point):
+                return point
+        return points[1]
+
+    def _in_line(self, x: float, y: float, point: Tuple[float, float]) -> bool:
+        """Whether the straight line from (x, y) to ``point`` stays on free cells of the last plan's grid (the
+        robot's own cell and its neighbours aside, since a robot beside a wall stands on blocked cells)."""
+        length = math.hypot(point[0] - x, point[1] - y)
+        along = np.arange(1.5 * self.cell, length, 0.5 * self.cell) / max(length, 1e-9)
+        if along.size == 0:
+            return True
+        rows = ((y + along * (point[1] - y) - self.origin[1]) // self.cell).astype(np.int64)
+        cols = ((x + along * (point[0] - x) - self.origin[0]) // self.cell).astype(np.int64)
+        height, width = self._free.shape
+        inside = (rows >= 0) & (rows < height) & (cols >= 0) & (cols < width)
+        return bool(inside.all() and self._free[rows, cols].all())
 
     def guide(self, pose: Any, scan: Any) -> Tuple[float, float]:
         """The waypoint for the robot at ``pose`` (x, y, yaw) after ``scan`` (LaserScan-shaped, taken at the
@@ -217,7 +240,7 @@ class GlobalPath:
         if not self.config.route_distance:
             return self.waypoint(x, y)
         route = self.route(x, y)
-        waypoint = self.route(x, y, self.config.lookahead)[-1]
+        waypoint = self.waypoint(x, y)
         length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(route, route[1:]))
         ahead = math.hypot(waypoint[0] - x, waypoint[1] - y)
         if ahead <= 0.0:

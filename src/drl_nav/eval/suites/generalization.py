@@ -21,7 +21,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ...config import config_to_dict
 from ...env.global_path import GlobalPathConfig
-from ...sim.families import VALIDATION_SEEDS, family_names, generate_world
+from ...sim.families import TRAINING_SEEDS, VALIDATION_SEEDS, family_names, generate_world
 from ...sim.world import World
 from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
 from ..episodes.policies import EvaluatedAgent, load_agents
@@ -65,6 +65,10 @@ class GeneralizationConfig:
     """Runs per BARN world (run 0 is noise-free; later runs add BARN's laser noise)."""
     barn_source: Optional[str] = None
     """A BARN folder or tarball (``None``: the shipped one)."""
+    world_seeds: str = "validation"
+    """The generated worlds' seeds: ``validation`` (the suite's, never trained on) or ``development`` (a block
+    at the top of TRAINING_SEEDS, from the training distribution: for choosing settings, such as a planner's,
+    without looking at the suite)."""
 
     def __post_init__(self) -> None:
         if self.worlds_per_family < 1 or self.episodes_per_world < 1:
@@ -73,16 +77,21 @@ class GeneralizationConfig:
             raise ValueError("barn_runs must be >= 1")
         if self.worlds_per_family > FAMILY_SEED_STRIDE:
             raise ValueError("worlds_per_family must be <= %d" % FAMILY_SEED_STRIDE)
+        if self.world_seeds not in ("validation", "development"):
+            raise ValueError("world_seeds must be validation or development, got %r" % (self.world_seeds,))
         unknown = [f for f in self.families if f not in family_names()]
         if unknown:
             raise ValueError("unknown families %s; families: %s" % (unknown, ", ".join(family_names())))
 
 
-def validation_world_seeds(family: str, count: int) -> List[int]:
-    """The suite's world seeds of ``family``: a block of :data:`VALIDATION_SEEDS` per family."""
-    start = VALIDATION_SEEDS.start + list(family_names()).index(family) * FAMILY_SEED_STRIDE
+def validation_world_seeds(family: str, count: int, source: str = "validation") -> List[int]:
+    """The suite's world seeds of ``family``: a block of :data:`VALIDATION_SEEDS` per family; with ``source``
+    ``development``, a block of the last ``len(families) * FAMILY_SEED_STRIDE`` seeds of :data:`TRAINING_SEEDS`
+    instead (see :attr:`GeneralizationConfig.world_seeds`)."""
+    pool = VALIDATION_SEEDS if source == "validation" else TRAINING_SEEDS[-len(family_names()) * FAMILY_SEED_STRIDE:]
+    start = pool.start + list(family_names()).index(family) * FAMILY_SEED_STRIDE
     seeds = list(range(start, start + count))
-    assert all(s in VALIDATION_SEEDS for s in seeds)
+    assert all(s in pool for s in seeds)
     return seeds
 
 
@@ -91,7 +100,7 @@ def write_suite_worlds(config: GeneralizationConfig, folder: str) -> Dict[str, L
     worlds: Dict[str, List[World]] = {}
     for family in config.families:
         worlds[family] = [World.load(generate_world(family, seed).write(folder))
-                          for seed in validation_world_seeds(family, config.worlds_per_family)]
+                          for seed in validation_world_seeds(family, config.worlds_per_family, config.world_seeds)]
     return worlds
 
 
@@ -265,5 +274,6 @@ def _describe(config: GeneralizationConfig, models: Sequence[str]) -> dict:
             "episodes_per_world": config.episodes_per_world, "episode_seed": config.episode_seed,
             "paper_worlds": list(config.paper_worlds), "paper_seed": config.paper_seed,
             "barn_worlds": config.barn_worlds, "barn_runs": config.barn_runs,
-            "world_seeds": {f: [validation_world_seeds(f, config.worlds_per_family)[0],
-                                validation_world_seeds(f, config.worlds_per_family)[-1]] for f in config.families}}
+            "world_seeds": {f: [validation_world_seeds(f, config.worlds_per_family, config.world_seeds)[0],
+                                validation_world_seeds(f, config.worlds_per_family, config.world_seeds)[-1]]
+                            for f in config.families}}
