@@ -61,6 +61,7 @@
     <remap from="goal_marker" to="$(arg robot)/goal_marker"/>
     <remap from="path" to="$(arg robot)/path"/>
     <remap from="global_plan" to="$(arg robot)/global_plan"/>
+    <remap from="global_marks" to="$(arg robot)/global_marks"/>
     <remap from="status_marker" to="$(arg robot)/status_marker"/>
     <remap from="agent_ready" to="$(arg robot)/agent_ready"/>
   </node>

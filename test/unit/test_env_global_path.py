@@ -294,3 +294,16 @@ def test_line_of_sight_keeps_the_waypoint_from_lying_across_a_corner():
     waypoint = sighted.waypoint(*robot)
     assert not crosses_rock(robot, waypoint) and math.hypot(waypoint[0] - 3.0, waypoint[1] - 1.5) > 0.8
     assert sighted.waypoint(4.5, 1.5) == plain.waypoint(4.5, 1.5)  # at the corner the line is clear again
+
+
+def test_the_marks_grid_puts_the_laser_s_marks_where_they_were_seen():
+    path = GlobalPath.unknown((1.0, 2.0), (1.0, 6.0), 0.25, GlobalPathConfig(use_map=False))
+    path.guide(pose(1.0, 2.0, math.pi / 2), cast_scan(closed_room(), 1.0, 2.0, math.pi / 2))
+    grid = path.marks_grid()
+    assert grid.resolution == path.cell and grid.origin[:2] == path.origin
+    rows, cols = np.nonzero(grid.values == 100)
+    assert rows.size == path.marked.sum() and set(np.unique(grid.values)) == {0, 100}
+    ys = grid.origin[1] + (rows + 0.5) * grid.resolution
+    xs = grid.origin[0] + (cols + 0.5) * grid.resolution
+    on_wall = (np.abs(ys - 4.0) < 0.2) | (xs < 0.2)  # the wall across y = 4 m, and the west wall
+    assert on_wall.mean() > 0.95

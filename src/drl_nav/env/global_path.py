@@ -168,6 +168,14 @@ class GlobalPath:
             return cls.on_grid(grid, goal_xy, robot_radius, config)
         return cls.unknown(start_xy, goal_xy, robot_radius, config)
 
+    def marks_grid(self):
+        """The laser's marks as a :class:`drl_nav.sim.occupancy.OccupancyGrid` on the planner's cells (100
+        marked, 0 not), for display."""
+        from ..sim.occupancy import OccupancyGrid
+
+        values = np.where(self.marked, 100, 0).astype(np.int8)
+        return OccupancyGrid(values, self.cell, (self.origin[0], self.origin[1], 0.0))
+
     def cell_of(self, x: float, y: float, shape=None) -> Tuple[int, int]:
         """(row, col) of the planner cell holding (x, y), clamped onto the grid."""
         return grid_cell(x, y, self.origin, self.cell, shape if shape is not None else self.field.shape)

@@ -41,6 +41,7 @@ from .env_msgs import (
     goal_marker_msg,
     map_bounds_msg,
     path_msg,
+    ros_time,
     status_marker_msg,
 )
 from .env_sync import centre_float32_scan
@@ -110,6 +111,10 @@ class GazeboEnvNode(EnvOutputs):
             rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_goal, queue_size=5),
         ]
         self.plan_pub = rospy.Publisher("global_plan", Path, queue_size=1, latch=True) if config.global_path else None
+        self.marks_pub = (rospy.Publisher("global_marks", OccupancyGrid, queue_size=1, latch=True)
+                          if config.global_path else None)
+        self._marks_shown = None
+        """(route, replans) of the marks last published: they are sent again only after a replan."""
         if config.text_marker or config.global_path:
             self._map_sub = rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
         with self._lock:
@@ -198,6 +203,10 @@ class GazeboEnvNode(EnvOutputs):
             points = route.route(data.pose.x, data.pose.y)
             self.plan_pub.publish(path_msg([Pose2D(x, y, 0.0) for x, y in points], [data.stamp] * len(points),
                                            frame))
+        if route is not None and (route, route.replans) != self._marks_shown and (
+                always or self.marks_pub.get_num_connections() > 0):
+            self._marks_shown = (route, route.replans)
+            self.marks_pub.publish(conv.occupancy_msg(route.marks_grid(), ros_time(data.stamp), frame))
         if self.config.text_marker and self.status_pub.get_num_connections() > 0:
             self.status_pub.publish(status_marker_msg(data, frame, self._map_bounds))
 
