@@ -10,8 +10,9 @@ from .agents.config import AgentConfig, TrainerConfig
 from .agents.trainer import TrainResult, train
 from .config import ConfigError, UserError, build_config, config_to_dict, read_yaml_mapping, suggest_key
 from .env import NavEnv
+from .env.global_path import GlobalPathConfig
 
-CONFIG_SECTIONS = ("agent", "trainer", "env", "worlds")
+CONFIG_SECTIONS = ("agent", "trainer", "env", "worlds", "global_path")
 
 
 def git_commit(path: Optional[str] = None) -> str:
@@ -91,7 +92,8 @@ def recorded_epochs(out: str) -> int:
 
 
 def load_recipe(config_path: Optional[str]) -> Dict[str, Dict[str, Any]]:
-    """Sections of a recipe YAML (``agent:``, ``trainer:``, ``env:``, ``worlds:``), each a mapping or empty;
+    """Sections of a recipe YAML (``agent:``, ``trainer:``, ``env:``, ``worlds:``, ``global_path:``), each a mapping
+    or empty;
     an unknown section is an error that suggests the nearest one."""
     if not config_path:
         return {}
@@ -149,6 +151,9 @@ def train_from_cli(agent: str, world: Optional[str], seed: Optional[int], out: s
                                                progress=progress, init_from=init_from)
     seed = trainer_config.seed
     env_overrides = dict(recipe.get("env") or {})
+    # A recipe's `global_path:` section (GlobalPathConfig fields) trains along a global route
+    # (drl_nav.env.global_path): the state's goal components point at its waypoint.
+    global_path = trained_global_path(recipe)
     # A recipe's `worlds:` section (or --world mix) trains over a distribution of worlds (drl_nav.env.world_mix).
     worlds = recipe.get("worlds")
     mix = world == "mix" or worlds is not None
@@ -158,8 +163,8 @@ def train_from_cli(agent: str, world: Optional[str], seed: Optional[int], out: s
         if mix:
             from .env.world_mix import WorldMixEnv
 
-            return WorldMixEnv.from_recipe(worlds, seed=seed, **env_overrides)
-        return NavEnv.from_world(world, seed=seed, **env_overrides)
+            return WorldMixEnv.from_recipe(worlds, seed=seed, global_path=global_path, **env_overrides)
+        return NavEnv.from_world(world, seed=seed, global_path=global_path, **env_overrides)
 
     probe = make_env()
     extra = {
@@ -167,6 +172,7 @@ def train_from_cli(agent: str, world: Optional[str], seed: Optional[int], out: s
         "env": config_to_dict(probe.config),
         "sim": config_to_dict(probe.sim_config),
         "env_overrides": env_overrides,
+        "global_path": None if global_path is None else config_to_dict(global_path),
         "commit": git_commit(),
     }
     if mix:
@@ -174,6 +180,14 @@ def train_from_cli(agent: str, world: Optional[str], seed: Optional[int], out: s
     prepare_run_dir(out, resume, overwrite)
     return train(agent_config, trainer_config, make_env, out, resume=resume, extra_config=extra,
                  read_stored_config=read_stored_run_config)
+
+
+def trained_global_path(recipe: Mapping[str, Any]) -> Optional[GlobalPathConfig]:
+    """The recipe's (or a run's stored) ``global_path`` section as a config; None when it has none."""
+    values = recipe.get("global_path")
+    if values is None:
+        return None
+    return build_config(GlobalPathConfig, values, source="global_path")
 
 
 def read_stored_run_config(stored: Mapping[str, Any]) -> Dict[str, Any]:
@@ -186,8 +200,11 @@ def read_stored_run_config(stored: Mapping[str, Any]) -> Dict[str, Any]:
 
     readers = {"env": lambda values: config_to_dict(build_config(EnvConfig, values, source="env")),
                "sim": lambda values: config_to_dict(build_config(SimConfig, values, source="sim")),
-               "worlds": lambda values: WorldMixConfig.from_yaml(values).to_dict()}
+               "worlds": lambda values: WorldMixConfig.from_yaml(values).to_dict(),
+               "global_path": lambda values: config_to_dict(build_config(GlobalPathConfig, values,
+                                                                         source="global_path"))}
     out = dict(stored)
+    out.setdefault("global_path", None)  # runs from before the section existed trained without a route
     for section, read in readers.items():
         if isinstance(out.get(section), Mapping):
             try:

@@ -37,6 +37,7 @@ from ..sim.families import (
 from .action import ACTION_SIZE
 from .config import EnvConfig
 from .curriculum import CURRICULUM_KEYS, STAGE_KEYS, CurriculumConfig
+from .global_path import GlobalPathConfig
 from .nav_env import NavEnv
 from .overrides import apply_overrides
 from .state import state_size
@@ -233,8 +234,11 @@ class WorldMixEnv:
     action_size = ACTION_SIZE
 
     def __init__(self, mix: WorldMixConfig = None, config: EnvConfig = None, sim_config: SimConfig = None,
-                 seed: Optional[int] = 0) -> None:
+                 seed: Optional[int] = 0, global_path: Optional[GlobalPathConfig] = None) -> None:
         self.mix = mix or WorldMixConfig()
+        self.global_path_config = global_path
+        """Every world's episodes steer the state at a waypoint on a global route (:class:`NavEnv`'s
+        ``global_path``); None: at the goal."""
         self.config = config or EnvConfig()
         self.sim_config = sim_config or SimConfig()
         self.observation_size = state_size(self.config)
@@ -284,10 +288,11 @@ class WorldMixEnv:
 
     @classmethod
     def from_recipe(cls, section: Optional[Mapping[str, Any]], seed: Optional[int] = 0, config: EnvConfig = None,
-                    sim_config: SimConfig = None, **overrides: Any) -> WorldMixEnv:
+                    sim_config: SimConfig = None, global_path: Optional[GlobalPathConfig] = None,
+                    **overrides: Any) -> WorldMixEnv:
         """A mix from a recipe's ``worlds:`` mapping, with NavEnv's keyword ``overrides`` (``max_steps=``...)."""
         env_config, sim = apply_overrides(config or EnvConfig(), sim_config or SimConfig(), overrides)
-        return cls(WorldMixConfig.from_yaml(section), env_config, sim, seed=seed)
+        return cls(WorldMixConfig.from_yaml(section), env_config, sim, seed=seed, global_path=global_path)
 
     # ------------------------------------------------------------------------------------------------ episodes
     def reset(self, seed: Optional[int] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
@@ -329,12 +334,14 @@ class WorldMixEnv:
                 generated = generate_world(share.name, seed, config=share.config, robot=self.sim_config.robot)
             except WorldDrawError:
                 return False
-            self._env = NavEnv(generated.world, self.config, self.sim_config, seed=seed)
+            self._env = NavEnv(generated.world, self.config, self.sim_config, seed=seed,
+                               global_path=self.global_path_config)
             self.world_family = share.name
             return True
         group, world = self._files[index - len(families)]
         if world.path not in self._file_envs:
-            self._file_envs[world.path] = NavEnv(world, self.config, self.sim_config, seed=0)
+            self._file_envs[world.path] = NavEnv(world, self.config, self.sim_config, seed=0,
+                                                 global_path=self.global_path_config)
         self._env = self._file_envs[world.path]
         self.world_family = group
         return True

@@ -19,7 +19,14 @@ from ..config import ConfigError, config_to_dict
 from ..env.global_path import GlobalPathConfig
 from ..sim.world import World
 from .episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
-from .episodes.policies import DWA_SPEC, EvaluatedAgent, load_agents, numerics_description, pin_eval_numerics
+from .episodes.policies import (
+    DWA_SPEC,
+    EvaluatedAgent,
+    load_agents,
+    numerics_description,
+    pin_eval_numerics,
+    refuse_unrouted,
+)
 from .episodes.protocol import DEFAULT_EVAL_SEED, ProtocolConfig, episode_plan, is_fixed_world
 from .episodes.records import EpisodeRecord
 from .episodes.runner import guided
@@ -102,6 +109,7 @@ def evaluate(
     if not specs:
         raise ConfigError("nothing to evaluate: give at least one model (or 'dwa')")
     agents = load_agents(specs, dwa_config=dwa_config)
+    refuse_unrouted(agents, global_path)
     if any(a.kind != DWA_SPEC for a in agents):
         pin_eval_numerics(torch_threads)
     loaded = _load_worlds(split_worlds(worlds))

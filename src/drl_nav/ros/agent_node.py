@@ -19,6 +19,7 @@ from ..checkpoint_paths import resolve_checkpoint
 from ..config import ConfigError, build_config, require_ints
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
+from ..eval.episodes.policies import trained_global_path
 from .launch_end import end_launch
 from .params import read_config
 from .readiness import announce_ready
@@ -212,6 +213,11 @@ def main() -> None:
             checkpoint = resolve_checkpoint(config.model or config.agent or DEFAULT_AGENT, "~model")
             policy = HistoryPolicy.from_checkpoint(checkpoint, config.agent or None)
             config.agent = policy.learner.agent
+            route = trained_global_path(checkpoint)
+            if route is not None:
+                mode = "true" if route.get("use_map", True) else "scan"
+                rospy.logwarn("agent_node: %s was trained along a global path: its goal components must be the "
+                              "route's waypoint, so run gazebo_env with global_path:=%s" % (checkpoint, mode))
     except (CheckpointError, ConfigError, ValueError) as exc:
         rospy.logfatal("agent_node: %s" % exc)
         sys.exit(1)

@@ -59,6 +59,8 @@ class LearnedPolicy:
         self.name = name or self.kind
         self.source = source
         """The checkpoint it came from."""
+        self.trained_global_path: Optional[Dict[str, Any]] = None
+        """The recipe's ``global_path`` section when it was trained along a global route, else None."""
 
     @classmethod
     def from_model_dir(cls, path: str, name: Optional[str] = None) -> LearnedPolicy:
@@ -67,7 +69,9 @@ class LearnedPolicy:
         from ...agents.policy import HistoryPolicy  # torch is imported only when a learned policy is used
 
         checkpoint = resolve_checkpoint(path)
-        return cls(HistoryPolicy.from_checkpoint(checkpoint), name=name, source=checkpoint)
+        policy = cls(HistoryPolicy.from_checkpoint(checkpoint), name=name, source=checkpoint)
+        policy.trained_global_path = trained_global_path(checkpoint)
+        return policy
 
     @property
     def attention(self) -> Optional[np.ndarray]:
@@ -215,6 +219,32 @@ def _refuse_repeats(models: Sequence[str], policies: Sequence[Any]) -> None:
                 raise ConfigError("--model %s and --model %s are the same model%s; give it once"
                                   % (earlier_model, model, "" if source == DWA_SPEC else " (%s)" % source))
         seen.append((model, source))
+
+
+def trained_global_path(checkpoint: str) -> Optional[Dict[str, Any]]:
+    """The ``global_path`` section of the run's config.yaml beside ``checkpoints/`` (None without one)."""
+    import yaml
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(checkpoint))), "config.yaml")
+    if not os.path.isfile(path):
+        return None
+    with open(path) as handle:
+        stored = yaml.safe_load(handle) or {}
+    return stored.get("global_path") if isinstance(stored, dict) else None
+
+
+def refuse_unrouted(agents: Sequence[EvaluatedAgent], global_path: Any) -> None:
+    """:class:`ConfigError` when a model trained along a global route would be played without one: its goal
+    components would then mean something else than in training."""
+    if global_path is not None:
+        return
+    for agent in agents:
+        trained = getattr(agent.policy, "trained_global_path", None)
+        if trained is not None:
+            mode = "map" if trained.get("use_map", True) else "scan"
+            raise ConfigError("%s was trained along a global path (%s): evaluate it with --global-path %s, over "
+                              "ROS with global_path:=%s" % (agent.model, mode, mode,
+                                                            "true" if mode == "map" else mode))
 
 
 def load_agents(models: Sequence[str], env_config: EnvConfig = None, dwa_config: DWAConfig = None

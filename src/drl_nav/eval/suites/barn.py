@@ -35,7 +35,7 @@ from ...sim.importers.sdf import WorldImportError
 from ...sim.importers.world_writer import check_scenario
 from ...sim.world import World
 from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
-from ..episodes.policies import DWA_SPEC, load_agents
+from ..episodes.policies import DWA_SPEC, load_agents, refuse_unrouted
 from ..episodes.protocol import DEFAULT_EVAL_SEED, episode_plan
 from ..episodes.records import EpisodeRecord
 from ..episodes.runner import guided
@@ -195,6 +195,7 @@ def run_barn(models: Sequence[str], out: str, source: Optional[str] = None, runs
     worlds = load_barn_worlds(source, None if indices is None else sorted(set(indices)), protocol)
     reachable = reachable_worlds(worlds, sim_config)
     agents = load_agents(models, dwa_config=dwa_config)
+    refuse_unrouted(agents, global_path)
     loaded = {w.index: World.load(w.path) for w in worlds}
     plans = {w.index: episode_plan(loaded[w.index], episodes=runs, seed=seed, noise_std=noise_std) for w in worlds}
     player = EpisodePlayer(agents, max_steps, worlds={w.name: w for w in loaded.values()}, env_overrides=overrides)

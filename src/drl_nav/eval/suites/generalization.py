@@ -24,7 +24,7 @@ from ...env.global_path import GlobalPathConfig
 from ...sim.families import TRAINING_SEEDS, VALIDATION_SEEDS, family_names, generate_world
 from ...sim.world import World
 from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
-from ..episodes.policies import EvaluatedAgent, load_agents
+from ..episodes.policies import EvaluatedAgent, load_agents, refuse_unrouted
 from ..episodes.protocol import DEFAULT_EVAL_SEED, EpisodeSpec, episode_plan
 from ..episodes.records import EpisodeRecord
 from ..episodes.runner import guided
@@ -118,6 +118,7 @@ def run_generalization(models: Sequence[str], out: str, config: GeneralizationCo
         raise ValueError("nothing to evaluate: give at least one model (or 'dwa')")
     os.makedirs(out, exist_ok=True)
     agents = load_agents(list(models))
+    refuse_unrouted(agents, global_path)
     suite = write_suite_worlds(config, os.path.join(out, "worlds"))
     family_of = {w.path: family for family, ws in suite.items() for w in ws}
     paper = {name: World.load(name) for name in config.paper_worlds}

@@ -9,7 +9,7 @@ from typing import Any, Dict, List, Optional, Sequence
 from ...baselines.dwa import DWAConfig
 from ...sim.world import World
 from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
-from ..episodes.policies import EvaluatedAgent, load_agents
+from ..episodes.policies import EvaluatedAgent, load_agents, refuse_unrouted
 from ..episodes.protocol import DEFAULT_EVAL_SEED, episode_plan
 from ..episodes.records import EpisodeRecord
 from ..metrics.aggregate import summarise
@@ -88,6 +88,7 @@ def noise_sweep(models: Sequence[str], world: str = "test1", episodes: int = 20,
     """
     specs = list(models) + (["dwa"] if baseline and "dwa" not in models else [])
     agents = load_agents(specs)
+    refuse_unrouted(agents, None)  # the sweep steers at the goal
     loaded = World.load(world)
     results = sweep_agents(agents, loaded, episodes, seed, noise_levels, dropouts, max_steps, progress,
                            jobs=resolve_jobs(jobs), models=specs)
