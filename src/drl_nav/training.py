@@ -172,9 +172,10 @@ def train_from_cli(agent: str, world: Optional[str], seed: Optional[int], out: s
         "env": config_to_dict(probe.config),
         "sim": config_to_dict(probe.sim_config),
         "env_overrides": env_overrides,
-        "global_path": None if global_path is None else config_to_dict(global_path),
         "commit": git_commit(),
     }
+    if global_path is not None:  # absent otherwise, as in runs from before the section existed
+        extra["global_path"] = config_to_dict(global_path)
     if mix:
         extra["worlds"] = probe.mix.to_dict()
     prepare_run_dir(out, resume, overwrite)
@@ -204,7 +205,6 @@ def read_stored_run_config(stored: Mapping[str, Any]) -> Dict[str, Any]:
                "global_path": lambda values: config_to_dict(build_config(GlobalPathConfig, values,
                                                                          source="global_path"))}
     out = dict(stored)
-    out.setdefault("global_path", None)  # runs from before the section existed trained without a route
     for section, read in readers.items():
         if isinstance(out.get(section), Mapping):
             try:

@@ -57,9 +57,11 @@ def test_a_run_from_before_the_section_existed_resumes_without_a_route(tmp_path)
     train_from_cli(epochs=1, **run)
     last = tmp_path / "run" / "checkpoints" / "last.pt"
     payload = torch.load(str(last), weights_only=False)
-    assert payload["extra"]["trainer"]["run_config"].pop("global_path") is None  # as an older version wrote it
-    torch.save(payload, str(last))
+    assert "global_path" not in payload["extra"]["trainer"]["run_config"]  # as older versions wrote it
     assert len(train_from_cli(epochs=2, resume=True, **run).rows) == 2
+    routed = dict(run, config_path=recipe_file(tmp_path, global_path={"use_map": False}))
+    with pytest.raises(CheckpointError, match="global_path"):
+        train_from_cli(epochs=3, resume=True, **routed)
 
 
 def test_a_model_trained_along_a_route_is_refused_without_one(tmp_path):
