@@ -153,7 +153,7 @@ def train_from_cli(agent: str, world: Optional[str], seed: Optional[int], out: s
     env_overrides = dict(recipe.get("env") or {})
     # A recipe's `global_path:` section (GlobalPathConfig fields) trains along a global route
     # (drl_nav.env.global_path): the state's goal components point at its waypoint.
-    global_path = trained_global_path(recipe)
+    global_path = recipe_global_path(recipe)
     # A recipe's `worlds:` section (or --world mix) trains over a distribution of worlds (drl_nav.env.world_mix).
     worlds = recipe.get("worlds")
     mix = world == "mix" or worlds is not None
@@ -183,7 +183,7 @@ def train_from_cli(agent: str, world: Optional[str], seed: Optional[int], out: s
                  read_stored_config=read_stored_run_config)
 
 
-def trained_global_path(recipe: Mapping[str, Any]) -> Optional[GlobalPathConfig]:
+def recipe_global_path(recipe: Mapping[str, Any]) -> Optional[GlobalPathConfig]:
     """The recipe's (or a run's stored) ``global_path`` section as a config; None when it has none."""
     values = recipe.get("global_path")
     if values is None:

@@ -330,6 +330,15 @@ def test_an_unknown_global_path_key_is_refused_with_the_keys():
         GazeboEnvConfig(global_path=True, global_path_config={"lookahed": 3.0})
 
 
+def test_the_planner_config_is_built_once_and_only_with_a_global_path():
+    from drl_nav.env.global_path import GlobalPathConfig
+
+    config = GazeboEnvConfig(global_path=True, global_path_config={"use_map": False, "lookahead": 1.5})
+    assert config.planner == GlobalPathConfig(use_map=False, lookahead=1.5)
+    assert config.planner is config.planner
+    assert GazeboEnvConfig(global_path_config={"use_map": False}).planner is None
+
+
 def test_a_new_map_mid_episode_replans_the_running_route():
     world = World.load("test3")
     core, recorder = make_core(max_steps=50, first_seed=3, global_path=True)

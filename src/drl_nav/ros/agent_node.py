@@ -19,7 +19,7 @@ from ..checkpoint_paths import resolve_checkpoint
 from ..config import ConfigError, build_config, require_ints
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
-from ..eval.episodes.policies import trained_global_path
+from ..eval.episodes.policies import checkpoint_global_path
 from .launch_end import end_launch
 from .params import read_config
 from .readiness import announce_ready
@@ -213,7 +213,7 @@ def main() -> None:
             checkpoint = resolve_checkpoint(config.model or config.agent or DEFAULT_AGENT, "~model")
             policy = HistoryPolicy.from_checkpoint(checkpoint, config.agent or None)
             config.agent = policy.learner.agent
-            route = trained_global_path(checkpoint)
+            route = checkpoint_global_path(checkpoint)
             if route is not None:
                 mode = "true" if route.get("use_map", True) else "scan"
                 rospy.logwarn("agent_node: %s was trained along a global path: its goal components must be the "

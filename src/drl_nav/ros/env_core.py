@@ -111,7 +111,13 @@ class GazeboEnvConfig:
             raise ValueError("max_episodes must be >= 0")
         seeds = self.episode_seeds
         self.episode_seeds = [int(seeds)] if isinstance(seeds, int) else [int(seed) for seed in seeds]
-        build_config(GlobalPathConfig, self.global_path_config, source="global_path_config")  # before any episode
+        self._planner = build_config(GlobalPathConfig, self.global_path_config, source="global_path_config")
+
+    @property
+    def planner(self) -> Optional[GlobalPathConfig]:
+        """The global planner's config (``global_path_config`` checked and built once) with ``global_path``,
+        else None."""
+        return self._planner if self.global_path else None
 
     def seed_of_reset(self, n: int) -> int:
         """Seed of the n-th reset (1-based): ``episode_seeds``, else ``first_seed`` for the first, else -1."""
@@ -247,8 +253,7 @@ class GazeboEnvCore:
         self._last_pose: Any = None
         self._last_state_stamp: Optional[int] = None
         self._dropped_seen = 0
-        self.planner = (build_config(GlobalPathConfig, config.global_path_config, source="global_path_config")
-                        if config.global_path else None)
+        self.planner = config.planner
         """The global planner's config with ``config.global_path``, else None."""
         self.robot_radius = SimConfig().robot.radius
         """The footprint the global route is planned for, m."""
@@ -460,12 +465,10 @@ class GazeboEnvCore:
         planner = self.planner
         if planner is None:
             return None
-        if not planner.use_map:
-            return GlobalPath.unknown((pose.x, pose.y), goal, self.robot_radius, planner)
-        if self.map_grid is None:
+        if planner.use_map and self.map_grid is None:
             self.outputs.warn("no_map", "global_path: no map received yet; this episode steers straight at the goal")
             return None
-        return GlobalPath.on_grid(self.map_grid, goal, self.robot_radius, planner)
+        return GlobalPath.for_episode(self.map_grid, (pose.x, pose.y), goal, self.robot_radius, planner)
 
     def _release_held_goals(self) -> None:
         held, self._held_goals = self._held_goals, []

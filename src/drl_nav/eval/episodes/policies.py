@@ -70,7 +70,7 @@ class LearnedPolicy:
 
         checkpoint = resolve_checkpoint(path)
         policy = cls(HistoryPolicy.from_checkpoint(checkpoint), name=name, source=checkpoint)
-        policy.trained_global_path = trained_global_path(checkpoint)
+        policy.trained_global_path = checkpoint_global_path(checkpoint)
         return policy
 
     @property
@@ -221,7 +221,7 @@ def _refuse_repeats(models: Sequence[str], policies: Sequence[Any]) -> None:
         seen.append((model, source))
 
 
-def trained_global_path(checkpoint: str) -> Optional[Dict[str, Any]]:
+def checkpoint_global_path(checkpoint: str) -> Optional[Dict[str, Any]]:
     """The ``global_path`` section of the run's config.yaml beside ``checkpoints/`` (None without one)."""
     import yaml
 
