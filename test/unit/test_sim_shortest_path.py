@@ -67,6 +67,41 @@ def test_the_distance_field_is_every_cells_shortest_path_on_random_grids():
         assert np.all(np.isinf(field[~free]))
 
 
+def _weighted_dijkstra_field(free, goal, cell, weights):
+    """Reference: Dijkstra outward from ``goal``; a move costs cell (or cell sqrt 2) times the weight of the cell
+    it leaves on its way to the goal, in float64."""
+    field = np.full(free.shape, math.inf)
+    field[goal] = 0.0
+    frontier = [(0.0, goal)]
+    while frontier:
+        g, (r, c) = heapq.heappop(frontier)
+        if g > field[r, c]:
+            continue
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                nr, nc = r + dr, c + dc
+                if (dr or dc) and 0 <= nr < free.shape[0] and 0 <= nc < free.shape[1] and free[nr, nc]:
+                    ng = g + (cell * math.sqrt(2.0) if dr and dc else cell) * float(weights[nr, nc])
+                    if ng < field[nr, nc]:
+                        field[nr, nc] = ng
+                        heapq.heappush(frontier, (ng, (nr, nc)))
+    return field
+
+
+def test_a_weighted_field_is_every_cells_cheapest_path_even_with_float32_weights():
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        free = rng.random((21, 17)) > 0.25
+        goal = (int(rng.integers(21)), int(rng.integers(17)))
+        free[goal] = True
+        weights = (1.0 + 3.0 * rng.random(free.shape)).astype(np.float32)  # as from cv2's distance transform
+        field = distance_field(free, goal, 0.1, weights)
+        expected = _weighted_dijkstra_field(free, goal, 0.1, weights)
+        np.testing.assert_array_equal(np.isinf(field), np.isinf(expected))
+        finite = np.isfinite(expected)
+        np.testing.assert_allclose(field[finite], expected[finite], rtol=1e-12, atol=0.0)
+
+
 def test_a_serpentine_longer_than_four_grid_perimeters_is_still_exact():
     # Walls on every other row, each with one gap at alternating ends: the path winds through all corridors.
     free = np.ones((41, 41), dtype=bool)

@@ -29,33 +29,35 @@ def distance_field(free: np.ndarray, goal_rc: Sequence[int], cell: float = 1.0,
     Vectorised Bellman-Ford: every sweep relaxes each cell from its 8 neighbours, until nothing changes (a
     shortest path visits a cell at most once, so at most one sweep per cell).  A sweep changes a cell only
     through a neighbour that changed in the sweep before, so each sweep relaxes just the box around the last
-    sweep's changes: the same values as relaxing the whole grid, in a third of the time.
+    sweep's changes: the same values as relaxing the whole grid, in a third of the time.  A move's cost
+    depends only on the cell it leaves and on whether it is diagonal, so a sweep takes the nearest of the four
+    straight and of the four diagonal neighbours first and adds that move's cost once: since rounding is
+    monotonic, ``min(a, b) + cost`` is exactly ``min(a + cost, b + cost)``, in a third of the work.
     """
     height, width = free.shape
     dist = np.full((height + 2, width + 2), np.inf)
-    blocked = np.ones_like(dist, dtype=bool)
-    blocked[1:-1, 1:-1] = ~free
     r, c = int(goal_rc[0]) + 1, int(goal_rc[1]) + 1
     dist[r, c] = 0.0
-    shifts = [(dr, dc, cell * (_SQRT2 if dr and dc else 1.0))
-              for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
-    weight = None
-    if weights is not None:
-        weight = np.ones_like(dist)
-        weight[1:-1, 1:-1] = weights
+    # The cost of a straight and of a diagonal move out of each cell; inf out of a blocked cell, which therefore
+    # stays at inf (the goal keeps its 0, since no candidate is below it).
+    straight = np.full_like(dist, np.inf)
+    diagonal = np.full_like(dist, np.inf)
+    scale = np.ones(free.shape) if weights is None else np.asarray(weights, dtype=np.float64)
+    straight[1:-1, 1:-1] = np.where(free, cell * scale, np.inf)
+    diagonal[1:-1, 1:-1] = np.where(free, (cell * _SQRT2) * scale, np.inf)
     # [r0, r1) x [c0, c1): the box (padded coordinates) of the cells the next sweep may change.
     r0, r1, c0, c1 = max(r - 1, 1), min(r + 2, height + 1), max(c - 1, 1), min(c + 2, width + 1)
     for _ in range(max(4 * (height + width), height * width)):
         old = dist[r0:r1, c0:c1]
-        best = old.copy()
-        step = np.empty_like(best)
-        scale = None if weight is None else weight[r0:r1, c0:c1]
-        for dr, dc, cost in shifts:
-            np.add(dist[r0 + dr:r1 + dr, c0 + dc:c1 + dc], cost if scale is None else cost * scale, out=step)
-            np.minimum(best, step, out=best)
-        best[blocked[r0:r1, c0:c1]] = np.inf
-        if r0 <= r < r1 and c0 <= c < c1:
-            best[r - r0, c - c0] = 0.0
+        # Rows r0 - 1 .. r1: the nearer of each cell's left and right neighbours.
+        sideways = np.minimum(dist[r0 - 1:r1 + 1, c0 - 1:c1 - 1], dist[r0 - 1:r1 + 1, c0 + 1:c1 + 1])
+        best = np.minimum(dist[r0 - 1:r1 - 1, c0:c1], dist[r0 + 1:r1 + 1, c0:c1])
+        np.minimum(best, sideways[1:-1], out=best)
+        best += straight[r0:r1, c0:c1]
+        corner = np.minimum(sideways[:-2], sideways[2:])
+        corner += diagonal[r0:r1, c0:c1]
+        np.minimum(best, corner, out=best)
+        np.minimum(best, old, out=best)
         changed = best != old
         if not changed.any():
             break
