@@ -35,10 +35,10 @@ catkin_package(
   CATKIN_DEPENDS geometry_msgs message_runtime std_msgs
 )
 
-# The ray caster's compiled fast path, loaded with ctypes (src/drl_nav/sim/_raycast_c.py) from the
-# devel or install space's lib/; without it the numpy path runs. No fused multiply-add: the ranges
-# must round as the numpy path's do.
-add_library(drl_nav_raycast SHARED src/drl_nav/sim/raycast.c)
+# The compiled fast paths of the ray caster, the movers and the grid planner's distance field, loaded
+# with ctypes (src/drl_nav/sim/_raycast_c.py) from the devel or install space's lib/; without it the
+# numpy paths run. No fused multiply-add: the results must round as the numpy paths' do.
+add_library(drl_nav_raycast SHARED src/drl_nav/sim/raycast.c src/drl_nav/sim/shortest_path.c)
 set_target_properties(drl_nav_raycast PROPERTIES
   C_STANDARD 99
   C_STANDARD_REQUIRED ON

@@ -6,8 +6,8 @@
 * pip (``pip install .``, ``pip wheel .``) builds a plain Python package of the core: dependencies
   declared, worlds/, models/, msg/, config/ and data/ copied into it as ``drl_nav/share/`` (see
   drl_nav.package_files),
-  and the ray caster compiled beside ``drl_nav/sim/_raycast_c.py``.  Without a C compiler the
-  install still succeeds and ray casting uses its numpy path (same ranges, slower).
+  and the compiled library (ray casting, movers, distance fields) built beside ``drl_nav/sim/_raycast_c.py``.
+  Without a C compiler the install still succeeds and the numpy paths run (same results, slower).
 """
 import os
 import re
@@ -65,7 +65,7 @@ class BuildRaycastLibrary(build_ext):
 
 RAYCAST = Extension(
     "drl_nav.sim._drl_nav_raycast",
-    sources=["src/drl_nav/sim/raycast.c"],
+    sources=["src/drl_nav/sim/raycast.c", "src/drl_nav/sim/shortest_path.c"],
     # As CMakeLists.txt: C99 and no fused multiply-add, so the ranges round as the numpy path's do.
     extra_compile_args=["-std=c99", "-O2", "-ffp-contract=off"],
 )

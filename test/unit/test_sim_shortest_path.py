@@ -3,16 +3,34 @@ from __future__ import annotations
 
 import heapq
 import math
+import os
 
 import numpy as np
 import pytest
 
 from drl_nav.eval.metrics.clearance import min_footprint_clearance
+from drl_nav.sim import _raycast_c
 from drl_nav.sim.geometry import disc_clearance
 from drl_nav.sim.occupancy import OccupancyGrid
 from drl_nav.sim.shortest_path import distance_field, grid_path_length, shortest_path_length
 from drl_nav.sim.simulator import Simulator
 from drl_nav.sim.world import World
+
+
+@pytest.fixture(params=["c", "numpy"])
+def backend(request, monkeypatch):
+    """distance_field runs its compiled path (skipped, or failed under ``make test``, when the library is not
+    built) or its numpy path."""
+    if request.param == "numpy":
+        monkeypatch.setenv(_raycast_c.PURE_PYTHON_ENV, "1")
+        return request.param
+    monkeypatch.delenv(_raycast_c.PURE_PYTHON_ENV, raising=False)
+    if _raycast_c.distance_field_function() is None:
+        reason = "%s with drl_nav_distance_field not built (make setup)" % _raycast_c.LIBRARY_NAME
+        if os.environ.get("DRL_NAV_REQUIRE_ROS") == "1":
+            pytest.fail(reason, pytrace=False)
+        pytest.skip(reason)
+    return request.param
 
 
 def test_grid_path_on_an_empty_grid_is_the_octile_distance():
@@ -27,7 +45,7 @@ def test_grid_path_goes_through_the_only_gap_of_a_wall():
     assert grid_path_length(free, (0, 0), (0, 4)) == pytest.approx(4 + 4 * math.sqrt(2))
 
 
-def test_grid_path_unreachable_or_blocked_ends_are_infinite():
+def test_grid_path_unreachable_or_blocked_ends_are_infinite(backend):
     free = np.ones((4, 4), dtype=bool)
     free[:, 2] = False
     assert grid_path_length(free, (0, 0), (0, 3)) == math.inf
@@ -55,7 +73,7 @@ def _dijkstra_cells(free, start, goal):
     return math.inf
 
 
-def test_the_distance_field_is_every_cells_shortest_path_on_random_grids():
+def test_the_distance_field_is_every_cells_shortest_path_on_random_grids(backend):
     rng = np.random.default_rng(7)
     for _ in range(3):
         free = rng.random((18, 23)) > 0.3
@@ -88,7 +106,7 @@ def _weighted_dijkstra_field(free, goal, cell, weights):
     return field
 
 
-def test_a_weighted_field_is_every_cells_cheapest_path_even_with_float32_weights():
+def test_a_weighted_field_is_every_cells_cheapest_path_even_with_float32_weights(backend):
     rng = np.random.default_rng(11)
     for _ in range(3):
         free = rng.random((21, 17)) > 0.25
@@ -102,7 +120,7 @@ def test_a_weighted_field_is_every_cells_cheapest_path_even_with_float32_weights
         np.testing.assert_allclose(field[finite], expected[finite], rtol=1e-12, atol=0.0)
 
 
-def test_a_serpentine_longer_than_four_grid_perimeters_is_still_exact():
+def test_a_serpentine_longer_than_four_grid_perimeters_is_still_exact(backend):
     # Walls on every other row, each with one gap at alternating ends: the path winds through all corridors.
     free = np.ones((41, 41), dtype=bool)
     for row in range(1, 41, 2):
@@ -111,6 +129,47 @@ def test_a_serpentine_longer_than_four_grid_perimeters_is_still_exact():
     length = grid_path_length(free, (0, 0), (40, 0))
     assert length > 4 * (41 + 41)
     assert length == pytest.approx(_dijkstra_cells(free, (0, 0), (40, 0)), rel=1e-12)
+
+
+def _field(backend, monkeypatch, *args):
+    if backend == "numpy":
+        monkeypatch.setenv(_raycast_c.PURE_PYTHON_ENV, "1")
+    else:
+        monkeypatch.delenv(_raycast_c.PURE_PYTHON_ENV, raising=False)
+    return distance_field(*args)
+
+
+def test_the_compiled_and_numpy_fields_are_the_same_doubles_bit_for_bit(monkeypatch):
+    monkeypatch.delenv(_raycast_c.PURE_PYTHON_ENV, raising=False)
+    if _raycast_c.distance_field_function() is None:
+        pytest.skip("%s with drl_nav_distance_field not built (make setup)" % _raycast_c.LIBRARY_NAME)
+    rng = np.random.default_rng(5)
+    for k in range(60):
+        height, width = (int(n) for n in rng.integers(1, 40, 2))
+        free = rng.random((height, width)) > rng.uniform(0.0, 0.6)  # the goal's cell may be blocked
+        goal = (int(rng.integers(height)), int(rng.integers(width)))
+        weights = None if k % 3 == 0 else 1.0 + 3.0 * rng.random((height, width))
+        args = (free, goal, [1.0, 0.1, 0.05][k % 3], weights)
+        compiled, numpy_path = _field("c", monkeypatch, *args), _field("numpy", monkeypatch, *args)
+        assert compiled[goal] == 0.0
+        np.testing.assert_array_equal(compiled, numpy_path)
+
+
+def test_weights_spanning_a_billion_to_one_still_give_the_cheapest_paths(backend):
+    # Beyond the compiled bucket queue's range: it hands such costs to the numpy path.
+    rng = np.random.default_rng(2)
+    free = rng.random((15, 19)) > 0.2
+    free[7, 9] = True
+    weights = np.where(rng.random(free.shape) > 0.9, 1e9, 1.0)
+    field = distance_field(free, (7, 9), 0.1, weights)
+    expected = _weighted_dijkstra_field(free, (7, 9), 0.1, weights)
+    np.testing.assert_array_equal(np.isinf(field), np.isinf(expected))
+    np.testing.assert_allclose(field[np.isfinite(expected)], expected[np.isfinite(expected)], rtol=1e-12)
+
+
+def test_a_goal_off_the_grid_is_refused(backend):
+    with pytest.raises(ValueError, match="not on the 3 x 4 grid"):
+        distance_field(np.ones((3, 4), dtype=bool), (3, 0))
 
 
 def test_shortest_path_length_in_metres_with_stubs_and_goal_tolerance():

@@ -42,8 +42,9 @@ class GlobalPathConfig:
     """Side of the planner's grid cells, m (the map is coarsened to it, narrow openings kept open)."""
     max_cells: int = 100_000
     """Largest planner grid, in cells: a larger map (over 31 x 31 m at 0.1 m) is planned on coarser cells, since a
-    plan's time grows with the grid (some 30 ms at 200 x 200 cells, 80 ms at 316 x 316, a quarter of a second at
-    500 x 500, on a busy 2-core machine, for a route round two walls).  A cell never grows beyond the robot's
+    plan's time grows with the grid (some 3 ms at 200 x 200 cells, 6 ms at 316 x 316, 20 ms at 500 x 500 with the
+    compiled distance field, five to seven times that with numpy alone, on a busy 2-core machine, for a route
+    round two walls).  A cell never grows beyond the robot's
     radius plus one map cell, so that no wall, however thin, drops out of the coarser grid; the largest maps may
     then exceed this."""
     clearance: float = 0.6

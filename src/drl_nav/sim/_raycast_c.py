@@ -1,6 +1,8 @@
-"""ctypes loader of ``libdrl_nav_raycast.so``, the compiled fast path of :class:`RayCaster`.
+"""ctypes loader of ``libdrl_nav_raycast.so``, the compiled fast paths of :class:`RayCaster`, of the movers and
+of :func:`drl_nav.sim.shortest_path.distance_field`.
 
-The library is built from ``raycast.c`` by ``make setup`` (catkin) into the devel space's ``lib/``.
+The library is built from ``raycast.c`` and ``shortest_path.c`` by ``make setup`` (catkin) into the devel
+space's ``lib/``.
 It is looked for, in order:
 
 1. the path in ``DRL_NAV_RAYCAST_LIB``;
@@ -36,6 +38,7 @@ _log = logging.getLogger(__name__)
 _loaded: List[Optional[Callable]] = []  # memo: [the C function or None], filled on first use
 _loaded_shapes: List[Optional[Callable]] = [None]  # drl_nav_cast_shapes of the library _load found, if any
 _loaded_movers: List[Optional[Callable]] = [None]  # (movers_step, movers_steer, movers_overlap_disc), if any
+_loaded_distance_field: List[Optional[Callable]] = [None]  # drl_nav_distance_field, if any
 
 
 def candidate_paths() -> List[str]:
@@ -75,6 +78,7 @@ def _load() -> Optional[Callable]:
         function.restype = ctypes.c_int
         _loaded_shapes[0] = _shapes_function(library)
         _loaded_movers[0] = _movers_function(library)
+        _loaded_distance_field[0] = _distance_field_function(library)
         _log.debug("ray casting with %s", path)
         return function
     _log.debug("%s not found; ray casting with numpy", LIBRARY_NAME)
@@ -121,6 +125,20 @@ def _movers_function(library: ctypes.CDLL) -> Optional[tuple]:
     return step, steer, overlap
 
 
+def _distance_field_function(library: ctypes.CDLL) -> Optional[Callable]:
+    """``drl_nav_distance_field`` of ``library`` (arrays passed as addresses), or None in a library built
+    before it existed."""
+    try:
+        function = library.drl_nav_distance_field
+    except AttributeError:
+        _log.debug("%s has no drl_nav_distance_field (rebuild it); distance fields with numpy", LIBRARY_NAME)
+        return None
+    p, i = ctypes.c_void_p, ctypes.c_int
+    function.argtypes = [p, p, i, i, i, p]  # straight, diagonal, height, width, goal index, dist
+    function.restype = ctypes.c_int
+    return function
+
+
 def cast_function() -> Optional[Callable]:
     """``drl_nav_cast`` of the library (see raycast.c), or None: not found, or numpy forced."""
     if os.environ.get(PURE_PYTHON_ENV) == "1":
@@ -143,3 +161,11 @@ def movers_functions() -> Optional[tuple]:
     if cast_function() is None:
         return None
     return _loaded_movers[0]
+
+
+def distance_field_function() -> Optional[Callable]:
+    """``drl_nav_distance_field`` of the library (see shortest_path.c), or None: not found, too old, or numpy
+    forced."""
+    if cast_function() is None:
+        return None
+    return _loaded_distance_field[0]

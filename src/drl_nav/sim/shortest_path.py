@@ -9,10 +9,11 @@ robot radius (:func:`drl_nav.sim.geometry.inflate`), so a free cell is one where
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import _raycast_c
 from .geometry import inflate
 from .occupancy import OccupancyGrid
 
@@ -26,25 +27,48 @@ def distance_field(free: np.ndarray, goal_rc: Sequence[int], cell: float = 1.0,
     shape, each >= 1): a move's length is multiplied by the weight of the cell it leaves, so that a path
     keeps away from costly cells (:mod:`drl_nav.env.global_path`); None: every weight is 1.
 
-    Vectorised Bellman-Ford: every sweep relaxes each cell from its 8 neighbours, until nothing changes (a
-    shortest path visits a cell at most once, so at most one sweep per cell).  A sweep changes a cell only
-    through a neighbour that changed in the sweep before, so each sweep relaxes just the box around the last
-    sweep's changes: the same values as relaxing the whole grid, in a third of the time.  A move's cost
-    depends only on the cell it leaves and on whether it is diagonal, so a sweep takes the nearest of the four
-    straight and of the four diagonal neighbours first and adds that move's cost once: since rounding is
-    monotonic, ``min(a, b) + cost`` is exactly ``min(a + cost, b + cost)``, in a third of the work.
+    The compiled fast path (``shortest_path.c``: Dijkstra with a bucket queue, five to ten times faster) runs
+    when the library is built; without it, or with ``DRL_NAV_PURE_PYTHON=1``, a vectorised Bellman-Ford in
+    numpy gives the same doubles bit for bit (both reach the one fixed point of "a cell's length is its
+    cheapest neighbour's plus the move's cost").  Every sweep relaxes each cell from its 8 neighbours, until
+    nothing changes (a shortest path visits a cell at most once, so at most one sweep per cell).  A sweep
+    changes a cell only through a neighbour that changed in the sweep before, so each sweep relaxes just the
+    box around the last sweep's changes: the same values as relaxing the whole grid, in a third of the time.
+    A move's cost depends only on the cell it leaves and on whether it is diagonal, so a sweep takes the
+    nearest of the four straight and of the four diagonal neighbours first and adds that move's cost once:
+    since rounding is monotonic, ``min(a, b) + cost`` is exactly ``min(a + cost, b + cost)``.
     """
     height, width = free.shape
-    dist = np.full((height + 2, width + 2), np.inf)
-    r, c = int(goal_rc[0]) + 1, int(goal_rc[1]) + 1
-    dist[r, c] = 0.0
+    if not (0 <= int(goal_rc[0]) < height and 0 <= int(goal_rc[1]) < width):
+        raise ValueError("goal cell %r is not on the %d x %d grid" % (tuple(goal_rc), height, width))
+    goal = (int(goal_rc[0]) + 1, int(goal_rc[1]) + 1)  # on the grid padded with a ring of blocked cells
     # The cost of a straight and of a diagonal move out of each cell; inf out of a blocked cell, which therefore
     # stays at inf (the goal keeps its 0, since no candidate is below it).
-    straight = np.full_like(dist, np.inf)
-    diagonal = np.full_like(dist, np.inf)
+    straight = np.full((height + 2, width + 2), np.inf)
+    diagonal = np.full((height + 2, width + 2), np.inf)
     scale = np.ones(free.shape) if weights is None else np.asarray(weights, dtype=np.float64)
     straight[1:-1, 1:-1] = np.where(free, cell * scale, np.inf)
     diagonal[1:-1, 1:-1] = np.where(free, (cell * _SQRT2) * scale, np.inf)
+    compiled = _raycast_c.distance_field_function()
+    if compiled is not None:
+        field = np.empty_like(straight)
+        status = compiled(straight.ctypes.data, diagonal.ctypes.data, height + 2, width + 2,
+                          goal[0] * (width + 2) + goal[1], field.ctypes.data)
+        if status == -1:
+            raise MemoryError("distance_field: no memory for a %d x %d grid" % (height, width))
+        if status == 0:
+            return field[1:-1, 1:-1].copy()
+        # else -2: costs the bucket queue does not take (0, or spanning millions of buckets): the numpy path
+    return _swept_distance_field(straight, diagonal, goal)
+
+
+def _swept_distance_field(straight: np.ndarray, diagonal: np.ndarray, goal: Tuple[int, int]) -> np.ndarray:
+    """:func:`distance_field` in numpy, from the costs of the moves out of each cell of the padded grid and the
+    goal's padded cell (see there)."""
+    height, width = straight.shape[0] - 2, straight.shape[1] - 2
+    dist = np.full_like(straight, np.inf)
+    r, c = goal
+    dist[r, c] = 0.0
     # [r0, r1) x [c0, c1): the box (padded coordinates) of the cells the next sweep may change.
     r0, r1, c0, c1 = max(r - 1, 1), min(r + 2, height + 1), max(c - 1, 1), min(c + 2, width + 1)
     for _ in range(max(4 * (height + width), height * width)):
