@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from drl_nav.env import EnvConfig, EpisodeTracker
+from drl_nav.env import EnvConfig, EpisodeTracker, NavEnv
 from drl_nav.env.global_path import GlobalPath, GlobalPathConfig
 from drl_nav.env.state import ANGLE, DISTANCE
 from drl_nav.sim.types import Scan
@@ -307,3 +307,38 @@ def test_the_marks_grid_puts_the_laser_s_marks_where_they_were_seen():
     xs = grid.origin[0] + (cols + 0.5) * grid.resolution
     on_wall = (np.abs(ys - 4.0) < 0.2) | (xs < 0.2)  # the wall across y = 4 m, and the west wall
     assert on_wall.mean() > 0.95
+
+
+def test_inflating_round_the_changed_marks_equals_inflating_the_whole_grid():
+    from drl_nav.env.global_path import _inflate_cells, _reinflate_around
+
+    rng = np.random.default_rng(4)
+    for radius in (0.8, 2.5, 3.0):
+        marked = np.zeros((45, 60), dtype=bool)
+        marked[20, 30] = True
+        inflated = _inflate_cells(marked, radius)
+        for _ in range(150):
+            before = marked.copy()
+            # A scan's worth of change: marks set and cleared in one patch, which may touch the grid's edges.
+            r, c = int(rng.integers(-5, 45)), int(rng.integers(-5, 60))
+            patch = (slice(max(r, 0), max(r + 12, 0)), slice(max(c, 0), max(c + 12, 0)))
+            marked[patch] = rng.random(marked[patch].shape) < 0.15
+            marked[20, 30] = True  # some mark stays, as in the planner's windowed case
+            changed = marked != before
+            if changed.any():
+                _reinflate_around(marked, inflated, changed, radius)
+            np.testing.assert_array_equal(inflated, _inflate_cells(marked, radius))
+
+
+def test_the_marks_inflated_in_a_scan_only_episode_are_those_of_the_whole_grid():
+    from drl_nav.env.global_path import _inflate_cells
+
+    env = NavEnv.from_world("test3", seed=0, global_path=GlobalPathConfig(use_map=False))
+    env.reset(seed=2)
+    rng = np.random.default_rng(0)
+    for _ in range(150):
+        _, _, terminated, truncated, _ = env.step(np.array([rng.uniform(0.0, 1.0), rng.uniform(-0.6, 0.6)]))
+        route = env.global_path
+        np.testing.assert_array_equal(route._marked_inflated, _inflate_cells(route.marked, route._radius_cells))
+        if terminated or truncated:
+            env.reset()

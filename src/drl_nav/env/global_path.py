@@ -282,8 +282,12 @@ class GlobalPath:
         off_map = ~self._near_mapped[hit_rows, hit_cols]
         self.marked[hit_rows[off_map], hit_cols[off_map]] = True
         self._scans_since_plan += 1
-        if not np.array_equal(self.marked, before):
-            self._marked_inflated = _inflate_cells(self.marked, self._radius_cells)
+        changed = self.marked != before
+        if changed.any():
+            if before.any() and self.marked.any():
+                _reinflate_around(self.marked, self._marked_inflated, changed, self._radius_cells)
+            else:
+                self._marked_inflated = _inflate_cells(self.marked, self._radius_cells)
         if np.array_equal(self.marked, self._planned_marks):
             return
         blocked_ahead = any(self._marked_inflated[self.cell_of(px, py)]
@@ -301,3 +305,25 @@ def _inflate_cells(marked: np.ndarray, radius_cells: float) -> np.ndarray:
     if not marked.any():
         return np.zeros_like(marked)
     return inflate(marked, radius_cells)
+
+
+def _reinflate_around(marked: np.ndarray, inflated: np.ndarray, changed: np.ndarray, radius_cells: float) -> None:
+    """Bring ``inflated`` (``_inflate_cells`` of the marks before) up to date with ``marked`` where the marks
+    ``changed``, in place: only cells within the radius of a change can change, and their nearest marks (or
+    the grid's edge, which :func:`inflate` counts as blocked) lie within that radius again, so one window of
+    twice the radius round the changes gives exactly what inflating the whole grid would."""
+    margin = int(math.ceil(radius_cells + 0.5)) + 1
+    rows, cols = np.flatnonzero(changed.any(axis=1)), np.flatnonzero(changed.any(axis=0))
+    height, width = marked.shape
+    # Cells that may change: [r0, r1) x [c0, c1); the window that decides them: [w0, w1) x [v0, v1).
+    r0, r1 = max(rows[0] - margin, 0), min(rows[-1] + 1 + margin, height)
+    c0, c1 = max(cols[0] - margin, 0), min(cols[-1] + 1 + margin, width)
+    w0, w1, v0, v1 = max(r0 - margin, 0), min(r1 + margin, height), max(c0 - margin, 0), min(c1 + margin, width)
+    # The window with a ring round it: blocked where the ring is beyond the grid, free where the grid goes on.
+    window = np.zeros((w1 - w0 + 2, v1 - v0 + 2), dtype=bool)
+    window[1:-1, 1:-1] = marked[w0:w1, v0:v1]
+    window[0, :], window[-1, :] = w0 == 0, w1 == height
+    window[:, 0] |= v0 == 0
+    window[:, -1] |= v1 == width
+    grown = inflate(window, radius_cells)[1:-1, 1:-1]
+    inflated[r0:r1, c0:c1] = grown[r0 - w0:r1 - w0, c0 - v0:c1 - v0]
