@@ -8,8 +8,9 @@ The MANIFEST records the train command, seed, commit and wall time from the run'
 (for a warm-started run also the model it started from and that model's cost), the cores it
 had, and two success rates measured here with fixed seeds: 20 noise-free episodes in the
 training world (seeds 30000..30019) and 20 in test1 (seeds 20000..20019, the evaluation
-protocol's first 20).  test/unit/test_shipped_models.py re-measures the test1 figure, so a
-model that no longer matches the code is caught.
+protocol's first 20), along the global route the run was trained along, if any.
+test/unit/test_shipped_models.py re-measures the test1 figure, so a model that no longer matches the code
+is caught.
 """
 from __future__ import annotations
 
@@ -28,14 +29,20 @@ from drl_nav.agents.rollout import evaluate  # noqa: E402
 from drl_nav.agents.runlog import read_config_yaml, read_log_csv  # noqa: E402
 from drl_nav.agents.trainer import best_row  # noqa: E402
 from drl_nav.env import NavEnv  # noqa: E402
+from drl_nav.eval.episodes.policies import checkpoint_global_path  # noqa: E402
+from drl_nav.training import recipe_global_path  # noqa: E402
 
 TRAIN_SEED, TEST1_SEED, EPISODES = 30000, 20000, 20
 
 
 def success_rate(checkpoint: str, world: str, seed: int, episodes: int = EPISODES) -> float:
+    """Success of ``checkpoint`` on ``episodes`` seeded episodes of ``world``, along the global route it was trained
+    along if any (its run's ``global_path`` section), as a user must deploy it."""
     torch.set_num_threads(1)
     policy = HistoryPolicy.from_checkpoint(checkpoint)
-    return evaluate(policy, NavEnv.from_world(world, seed=seed), episodes, seed).rates()["success_rate"]
+    route = recipe_global_path({"global_path": checkpoint_global_path(checkpoint)})
+    env = NavEnv.from_world(world, seed=seed, global_path=route)
+    return evaluate(policy, env, episodes, seed).rates()["success_rate"]
 
 
 def warm_start_cost(config: dict, models: str) -> dict:
@@ -92,6 +99,8 @@ def main() -> None:
         "test1_success_20": success_rate(checkpoint, "test1", TEST1_SEED),
         "test1_success_seeds": "%d..%d" % (TEST1_SEED, TEST1_SEED + EPISODES - 1),
     }
+    if config.get("global_path") is not None:
+        manifest["global_path"] = config["global_path"]  # deploy along this route (evaluate --global-path scan...)
     if config.get("commits"):
         manifest["commits"] = config["commits"]  # the commit of each resumed piece, from_epoch first
     manifest.update(warm_start_cost(config, args.models))
