@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass, field
-from typing import Any, Dict
+from typing import Any, Dict, Tuple
 
 import numpy as np
 import rospy
@@ -173,6 +173,25 @@ class AgentNode:
             self.attention_pub.publish(Float32MultiArray(data=attention.tolist()))
 
 
+def route_check(checkpoint: str, trained_route: Dict[str, Any], env_global_path: Any,
+                env_use_map: Any) -> Tuple[bool, str]:
+    """(whether to warn, the line to log) for a checkpoint trained along ``trained_route`` (its run's
+    ``global_path`` section), given the sibling gazebo_env's ``global_path`` and ``global_path_config/use_map``
+    parameters (``env_global_path`` None: no such parameter, e.g. gazebo_env started by hand elsewhere)."""
+    mode = "true" if trained_route.get("use_map", True) else "scan"
+    needs = ("%s was trained along a global path (global_path:=%s): its goal components must be the route's "
+             "waypoint" % (checkpoint, mode))
+    if env_global_path is None:
+        return True, needs + "; no gazebo_env beside this node to check, so run it with global_path:=%s" % mode
+    if not env_global_path:
+        return True, needs + ", but gazebo_env runs without one: run it with global_path:=%s" % mode
+    env_mode = "true" if env_use_map else "scan"
+    if env_mode != mode:
+        return True, needs + (", but gazebo_env runs with global_path:=%s: run it with global_path:=%s"
+                               % (env_mode, mode))
+    return False, needs + ", as gazebo_env does"
+
+
 def main() -> None:
     """Run the agent node.
 
@@ -215,9 +234,11 @@ def main() -> None:
             config.agent = policy.learner.agent
             route = checkpoint_global_path(checkpoint)
             if route is not None:
-                mode = "true" if route.get("use_map", True) else "scan"
-                rospy.logwarn("agent_node: %s was trained along a global path: its goal components must be the "
-                              "route's waypoint, so run gazebo_env with global_path:=%s" % (checkpoint, mode))
+                namespace = rospy.get_namespace()
+                warn, line = route_check(checkpoint, route,
+                                         rospy.get_param(namespace + "gazebo_env/global_path", None),
+                                         rospy.get_param(namespace + "gazebo_env/global_path_config/use_map", True))
+                (rospy.logwarn if warn else rospy.loginfo)("agent_node: " + line)
     except (CheckpointError, ConfigError, ValueError) as exc:
         rospy.logfatal("agent_node: %s" % exc)
         sys.exit(1)
