@@ -29,7 +29,7 @@ trainer:
   epochs: 100
   steps_per_epoch: 10000
   eval_episodes: 20
-  seed: 0
+  seed: 2
   eval_seed: 1000000
   select_episodes: 30
   select_seed: 2000000
@@ -90,7 +90,7 @@ sim:
     noise_std: 0.0
     dropout: 0.0
 env_overrides: {}
-commit: cbf679c4608ce0924a41d27ff353f0172be8141e-dirty
+commit: 5068def69d87ead33c3571a883404c89ac38fc7b
 global_path:
   lookahead: 2.0
   cell: 0.1
@@ -372,6 +372,4 @@ worlds:
   episodes_per_world: 1
 commits:
 - from_epoch: 1
-  commit: cbf679c4608ce0924a41d27ff353f0172be8141e
-- from_epoch: 7
-  commit: cbf679c4608ce0924a41d27ff353f0172be8141e-dirty
+  commit: 5068def69d87ead33c3571a883404c89ac38fc7b
