@@ -137,7 +137,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from .eval.suites.registry import global_path_from_cli
+    from .eval.suites.registry import global_path_from_cli, recovery_from_cli
 
     global_path_from_cli(args)  # --lookahead without --global-path is refused before anything runs
     if args.suite:
@@ -150,7 +150,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     evaluate(models, worlds=args.world, episodes=args.episodes, seed=args.seed, noise_std=args.noise_std,
              dropout=args.dropout, record_bags=args.record_bags, out=args.out, baseline=not args.no_baseline,
              noise_sweep_episodes=args.noise_sweep, progress=not args.no_progress, ros=args.ros, jobs=args.jobs,
-             global_path=global_path_from_cli(args))
+             global_path=global_path_from_cli(args), recovery=recovery_from_cli(args))
     print("Report, figures and metrics: %s" % args.out)
     return 0
 
@@ -359,6 +359,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "the world's map, laser marks included; scan: no map, only the walls the laser has seen")
     ev.add_argument("--lookahead", type=positive_float, default=None, metavar="M",
                     help="--global-path: the waypoint's distance along the route, m (default 2.0)")
+    ev.add_argument("--recovery", action="store_true",
+                    help="turn a learned agent in place towards the goal (or waypoint) when it has stood nearly still "
+                         "for 4 s, as move_base's rotate recovery does (drl_nav.env.recovery; docs/global_path.md)")
     ev.add_argument("--footprint-radius", type=float, default=None,
                     help="--suite: robot footprint radius, m (default: the robot's 0.25; a Jackal: 0.33)")
     ev.add_argument("--out", required=True,

@@ -17,6 +17,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 from ..baselines.dwa import DWAConfig
 from ..config import ConfigError, config_to_dict
 from ..env.global_path import GlobalPathConfig
+from ..env.recovery import RecoveryConfig
 from ..sim.world import World
 from .episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
 from .episodes.policies import (
@@ -74,6 +75,7 @@ def evaluate(
     jobs: Optional[int] = 1,
     bag_episodes: Optional[int] = None,
     global_path: Optional[GlobalPathConfig] = None,
+    recovery: Optional[RecoveryConfig] = None,
 ) -> Metrics:
     """Evaluate ``models`` (model directories, checkpoints, or 'dwa') in ``worlds``; return the metrics.
 
@@ -89,7 +91,8 @@ def evaluate(
     ``dwa_config``), through the real nodes (:mod:`drl_nav.ros.ros_eval`; no bags then); ``bag_episodes``
     records bags of the first that many episodes of each agent and world only (None: all of them);
     ``global_path`` steers every agent to a global route's waypoint on each world's map instead of to the goal
-    (:mod:`drl_nav.env.global_path`; in-process only).
+    (:mod:`drl_nav.env.global_path`; in-process only); ``recovery`` turns a stuck learned agent towards the goal
+    (:mod:`drl_nav.env.recovery`; in-process only).
 
     Writes ``metrics.json`` ({agent: {world: {...}}}), ``metrics.csv``, ``episodes.csv``,
     ``trajectories.json``, ``run.json`` (the settings), the figures and ``report.md`` into ``out``,
@@ -102,6 +105,9 @@ def evaluate(
     if ros and global_path is not None:
         raise ConfigError("global_path: evaluate --ros plays through the nodes; run test.launch global_path:=true "
                           "for the nodes' own planner, or leave out --ros")
+    if ros and recovery is not None:
+        raise ConfigError("recovery: evaluate --ros plays through the nodes; run test.launch recovery:=true, or "
+                          "leave out --ros")
     if ros and record_bags:
         raise ConfigError("record_bags: evaluate --ros plays every episode through the nodes, which write no bags "
                           "here; record them with test.launch record:=true, or leave out --ros")
@@ -119,7 +125,7 @@ def evaluate(
               file=sys.stderr, flush=True)
 
     jobs = resolve_jobs(jobs)
-    player = EpisodePlayer(agents, max_steps, loaded, env_overrides=guided(global_path))
+    player = EpisodePlayer(agents, max_steps, loaded, env_overrides=guided(global_path), recovery=recovery)
     bag_dir = out if record_bags else None
     plans = {name: episode_plan(world, episodes, seed, noise_std, dropout, protocol) for name, world in loaded.items()}
     # Every (world, agent) plan; over ROS they all run in the session below instead.
@@ -153,7 +159,7 @@ def evaluate(
     write_trajectories(os.path.join(out, "trajectories.json"), records)
     write_json(os.path.join(out, "run.json"), _run_description(agents, loaded, specs, episodes, seed, noise_std,
                                                                dropout, record_bags, max_steps, protocol,
-                                                               dwa_config, global_path))
+                                                               dwa_config, global_path, recovery))
     if figures:
         env = player.envs(next(iter(loaded.values())).path).get(0.0, 0.0)
         make_figures(out, records, agents, loaded, goal_tolerance=env.config.goal_tolerance,
@@ -220,7 +226,8 @@ class PlanProgress:
 def _run_description(agents: Sequence[EvaluatedAgent], worlds: Dict[str, World], models: Sequence[str],
                      episodes: Optional[int], seed: int, noise_std: Optional[float], dropout: Optional[float],
                      record_bags: bool, max_steps: Optional[int], protocol: ProtocolConfig,
-                     dwa_config: Optional[DWAConfig], global_path: Optional[GlobalPathConfig] = None) -> dict:
+                     dwa_config: Optional[DWAConfig], global_path: Optional[GlobalPathConfig] = None,
+                     recovery: Optional[RecoveryConfig] = None) -> dict:
     return {
         "models": list(models), "agents": [a.describe() for a in agents],
         "worlds": [{"name": w.name, "path": w.path, "fixed": is_fixed_world(w)} for w in worlds.values()],
@@ -228,5 +235,6 @@ def _run_description(agents: Sequence[EvaluatedAgent], worlds: Dict[str, World],
         "max_steps": max_steps, "protocol": dataclasses.asdict(protocol),
         "dwa": config_to_dict(dwa_config or DWAConfig()),
         "global_path": None if global_path is None else config_to_dict(global_path),
+        "recovery": None if recovery is None else config_to_dict(recovery),
         "numerics": numerics_description(),
     }

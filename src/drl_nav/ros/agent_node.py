@@ -19,6 +19,7 @@ from ..checkpoint_paths import resolve_checkpoint
 from ..config import ConfigError, build_config, require_ints
 from ..env.action import action_to_velocity
 from ..env.config import EnvConfig
+from ..env.recovery import RecoveryConfig, StuckRecovery
 from ..eval.episodes.policies import checkpoint_global_path
 from .launch_end import end_launch
 from .params import read_config
@@ -58,6 +59,10 @@ class AgentNodeConfig:
     stop_at_episode_end: bool = False
     """Publish a zero Twist when an episode ends (on for a real robot whose driver keeps the last command;
     off in simulation, where a lockstep world would take one more step)."""
+    recovery: bool = False
+    """Test mode, a learned agent: turn the robot in place towards the goal (or the route's waypoint) when it has
+    stood nearly still for a while, then hand back to the policy (:mod:`drl_nav.env.recovery`, its defaults; as
+    ``evaluate --recovery``)."""
     env: Dict[str, Any] = field(default_factory=dict)
     """drl_nav.env.EnvConfig overrides; must match the gazebo_env node's (v_max, omega_max)."""
     dwa: Dict[str, Any] = field(default_factory=dict)
@@ -120,6 +125,10 @@ class AgentNode:
         self.env_config = env_config
         self._episode = None
         self._episodes_done = 0
+        self.recovery = None
+        """The stuck-robot recovery (``~recovery``, a learned agent), else None."""
+        if config.recovery and not isinstance(policy, ScanFedPolicy):
+            self.recovery = StuckRecovery(RecoveryConfig(), env_config)
         from drl_nav.msg import EpisodeResult
 
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
@@ -152,6 +161,8 @@ class AgentNode:
         if msg.episode != self._episode or msg.step == 0:
             self._episode = msg.episode
             self.policy.reset()  # a new episode: forget the history
+            if self.recovery is not None:
+                self.recovery.reset()
         if msg.terminated or msg.truncated:
             if self.config.stop_at_episode_end:
                 self.cmd_pub.publish(Twist())
@@ -161,6 +172,12 @@ class AgentNode:
             action = self.policy.act(state, msg.header.stamp.to_nsec())
         else:
             action = self.policy.act(state)
+        if self.recovery is not None:
+            turning = self.recovery.turning
+            action = self.recovery.filter(state, action)
+            if self.recovery.turning and not turning:
+                rospy.loginfo("agent_node: episode %d: stuck at step %d, turning towards the goal"
+                              % (msg.episode, msg.step))
         command = action_to_velocity(action, self.env_config)
         if not command.valid:
             rospy.logwarn_throttle(5.0, "agent_node: the policy returned a non-finite action; stopping")
@@ -205,7 +222,8 @@ def main() -> None:
     Params: ~mode (test|train, "test"), ~agent (str, "": the checkpoint's), ~model (checkpoint .pt,
       model dir or shipped model's name, test mode; "": the shipped model of ~agent), ~episodes (int: end
       the launch after this many; 0 = never), ~log_episodes (bool, true: each finished episode at INFO;
-      false: at DEBUG), ~max_speed (m/s, 1.0),
+      false: at DEBUG), ~max_speed (m/s, 1.0), ~recovery (bool, false: turn a stuck robot towards the goal,
+      drl_nav.env.recovery),
       ~env (dict of EnvConfig overrides), ~dwa (dict of DWAConfig overrides, ~agent dwa; {} = the defaults);
       robot_limits (parent namespace, see drl_nav.ros.shared_limits):
       v_max and omega_max shared with world_node and gazebo_env (a different ~env/v_max is an error).

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from ...baselines.dwa import DWAConfig
+from ...env.recovery import RecoveryConfig
 from ...sim.world import World
 from ..outputs.bags import bag_path, remove_active_bags
 from .policies import DWA_SPEC, EvaluatedAgent, load_agents, pin_eval_numerics
@@ -42,11 +43,14 @@ class EpisodePlayer:
     """Plays :class:`EpisodeTask` chunks with loaded agents; keeps one :class:`WorldEnvs` per world."""
 
     def __init__(self, agents: Sequence[EvaluatedAgent], max_steps: Optional[int] = None,
-                 worlds: Optional[Dict[str, World]] = None, env_overrides: Optional[Dict[str, Any]] = None) -> None:
+                 worlds: Optional[Dict[str, World]] = None, env_overrides: Optional[Dict[str, Any]] = None,
+                 recovery: Optional[RecoveryConfig] = None) -> None:
         self.agents = list(agents)
         self.max_steps = max_steps
         self.env_overrides = dict(env_overrides or {})
         """NavEnv overrides of every env (see :class:`WorldEnvs`), in this process and the workers."""
+        self.recovery = recovery
+        """The stuck-robot recovery of every learned agent's episodes (:mod:`drl_nav.env.recovery`); None: none."""
         self._worlds = {w.path: w for w in (worlds or {}).values()}
         self._envs: Dict[str, WorldEnvs] = {}
 
@@ -59,8 +63,9 @@ class EpisodePlayer:
     def play(self, task: EpisodeTask) -> List[EpisodeRecord]:
         envs = self.envs(task.world)
         agent = self.agents[task.agent]
+        recovery = None if agent.kind == DWA_SPEC else self.recovery
         return [run_episode(envs, agent.policy, spec, None if task.bag_dir is None else
-                            bag_path(task.bag_dir, agent.name, envs.world.name, spec.index))
+                            bag_path(task.bag_dir, agent.name, envs.world.name, spec.index), recovery)
                 for spec in task.episodes]
 
 
@@ -68,12 +73,13 @@ _WORKER: Optional[EpisodePlayer] = None
 
 
 def _start_worker(models: Sequence[str], dwa_config: Optional[DWAConfig], max_steps: Optional[int],
-                  torch_threads: Optional[int], env_overrides: Optional[Dict[str, Any]] = None) -> None:
+                  torch_threads: Optional[int], env_overrides: Optional[Dict[str, Any]] = None,
+                  recovery: Optional[RecoveryConfig] = None) -> None:
     global _WORKER
     agents = load_agents(models, dwa_config=dwa_config)
     if any(a.kind != DWA_SPEC for a in agents):
         pin_eval_numerics(torch_threads)
-    _WORKER = EpisodePlayer(agents, max_steps, env_overrides=env_overrides)
+    _WORKER = EpisodePlayer(agents, max_steps, env_overrides=env_overrides, recovery=recovery)
 
 
 def _play_in_worker(numbered: Tuple[int, EpisodeTask]) -> Tuple[int, List[EpisodeRecord]]:
@@ -116,7 +122,7 @@ def play_tasks(tasks: Sequence[EpisodeTask], player: EpisodePlayer, models: Sequ
     context = multiprocessing.get_context("spawn")
     with context.Pool(min(jobs, len(tasks)), initializer=_start_worker,
                       initargs=(list(models), dwa_config, player.max_steps, torch_threads,
-                                player.env_overrides)) as pool:
+                                player.env_overrides, player.recovery)) as pool:
         for index, records in pool.imap_unordered(_play_in_worker, list(enumerate(tasks))):
             results[index] = records
             if on_task_done is not None:

@@ -13,7 +13,7 @@ from ...sim.types import Box
 EPISODE_COLUMNS = (
     "agent", "world", "episode", "seed", "nominal", "noise_std", "dropout", "outcome", "steps", "return",
     "path_length", "shortest_path_length", "spl", "mean_abs_omega", "min_clearance",
-    "start_x", "start_y", "start_yaw", "goal_x", "goal_y", "final_x", "final_y", "bag",
+    "start_x", "start_y", "start_yaw", "goal_x", "goal_y", "final_x", "final_y", "recoveries", "bag",
 )
 """Columns of ``episodes.csv``, one row per episode (lengths in m, angles in rad, omega in rad/s)."""
 
@@ -58,6 +58,8 @@ class EpisodeRecord:
     """The episode's movers at the reset (:class:`drl_nav.sim.mover_config.MoverState`), for drawing them."""
     mover_xy: Optional[np.ndarray] = field(default=None, repr=False)
     """Mover centres after the reset and after every step, ``(steps + 1, movers, 2)`` m; None without movers."""
+    recoveries: int = 0
+    """Stuck-robot recovery turns of the episode (:mod:`drl_nav.env.recovery`; 0 when played without one)."""
 
     @property
     def success(self) -> bool:
@@ -92,7 +94,7 @@ class EpisodeRecord:
             "min_clearance": round(self.min_clearance, 4),
             "start_x": self.start[0], "start_y": self.start[1], "start_yaw": self.start[2],
             "goal_x": self.goal[0], "goal_y": self.goal[1], "final_x": round(fx, 4), "final_y": round(fy, 4),
-            "bag": self.bag or "",
+            "recoveries": self.recoveries, "bag": self.bag or "",
         }
 
     def trajectory_dict(self) -> Dict[str, Any]:

@@ -7,6 +7,7 @@ import numpy as np
 
 from ...env.global_path import GlobalPathConfig
 from ...env.nav_env import NavEnv
+from ...env.recovery import RecoveryConfig, StuckRecovery
 from ...sim.shortest_path import shortest_path_length
 from ...sim.types import Scan
 from ...sim.world import World
@@ -90,8 +91,12 @@ class WorldEnvs:
         return self._envs[key]
 
 
-def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optional[str] = None) -> EpisodeRecord:
+def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optional[str] = None,
+                recovery: Optional[RecoveryConfig] = None) -> EpisodeRecord:
     """Play one episode of ``spec`` with ``policy`` (no exploration noise); optionally record a rosbag.
+
+    With ``recovery``, a :class:`StuckRecovery` turns a stuck robot towards the goal (the policy still sees
+    every state).
 
     The policy's info dict carries ``scan``, the scan of that step (see :class:`ScanTap`).
     """
@@ -100,6 +105,7 @@ def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optio
     obs, info = env.reset(seed=spec.seed)
     info.setdefault("scan", tap.last)
     policy.reset()
+    rescue = None if recovery is None else StuckRecovery(recovery, env.config)
     bag = None
     if bag_path is not None:
         from ..outputs.bags import EpisodeBagWriter  # rosbags is needed only when recording
@@ -112,6 +118,8 @@ def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optio
     try:
         while True:
             action = policy.act(obs, info)
+            if rescue is not None:
+                action = rescue.filter(obs, action)
             command_time = env.simulator.time
             obs, reward, terminated, truncated, info = env.step(action)
             info.setdefault("scan", tap.last)
@@ -140,4 +148,5 @@ def run_episode(envs: WorldEnvs, policy: Any, spec: EpisodeSpec, bag_path: Optio
         start=(episode.start.x, episode.start.y, episode.start.yaw), goal=tuple(episode.goal),
         xs=xs_a, ys=ys_a, boxes=tuple(episode.boxes), bag=bag_path,
         movers=tuple(episode.movers), mover_xy=None if mover_xy is None else np.asarray(mover_xy),
+        recoveries=0 if rescue is None else rescue.recoveries,
     )

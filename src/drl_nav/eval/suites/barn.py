@@ -30,6 +30,7 @@ import numpy as np
 from ...baselines.dwa import DWAConfig
 from ...env.config import EnvConfig
 from ...env.global_path import GlobalPathConfig
+from ...env.recovery import RecoveryConfig
 from ...sim.config import SimConfig
 from ...sim.importers.sdf import WorldImportError
 from ...sim.importers.world_writer import check_scenario
@@ -171,14 +172,16 @@ def run_barn(models: Sequence[str], out: str, source: Optional[str] = None, runs
              footprint_radius: Optional[float] = None, baseline: bool = True, jobs: int = 0,
              max_steps: Optional[int] = None, indices: Optional[Sequence[int]] = None, progress: bool = True,
              protocol: BarnProtocol = None, torch_threads: Optional[int] = 1,
-             global_path: Optional[GlobalPathConfig] = None) -> Dict[str, Any]:
+             global_path: Optional[GlobalPathConfig] = None,
+             recovery: Optional[RecoveryConfig] = None) -> Dict[str, Any]:
     """Run the BARN protocol for ``models`` (+ DWA unless ``baseline`` is False); returns the summary.
 
     ``source``: a BARN folder or tarball (default: the shipped one); ``indices``: a subset of worlds (each
     played once, however often it is named);
     ``footprint_radius`` (m) replaces the robot's radius in the simulator, the reachability check and
     DWA; ``max_steps`` shortens the 100 s limit (quick runs only); ``global_path`` steers every agent along a
-    global route on each world's map (:mod:`drl_nav.env.global_path`).
+    global route on each world's map (:mod:`drl_nav.env.global_path`); ``recovery`` turns a stuck learned agent
+    towards the goal (:mod:`drl_nav.env.recovery`).
     """
     protocol = protocol or BarnProtocol()
     models = list(models)
@@ -198,7 +201,8 @@ def run_barn(models: Sequence[str], out: str, source: Optional[str] = None, runs
     refuse_unrouted(agents, global_path)
     loaded = {w.index: World.load(w.path) for w in worlds}
     plans = {w.index: episode_plan(loaded[w.index], episodes=runs, seed=seed, noise_std=noise_std) for w in worlds}
-    player = EpisodePlayer(agents, max_steps, worlds={w.name: w for w in loaded.values()}, env_overrides=overrides)
+    player = EpisodePlayer(agents, max_steps, worlds={w.name: w for w in loaded.values()}, env_overrides=overrides,
+                           recovery=recovery)
     playable = [w for w in worlds if reachable[w.index]]
     jobs = resolve_jobs(jobs)
     if progress:
@@ -212,6 +216,7 @@ def run_barn(models: Sequence[str], out: str, source: Optional[str] = None, runs
         "protocol": dataclasses.asdict(protocol), "runs": runs, "seed": seed, "noise_std": noise_std,
         "footprint_radius": sim_config.robot.radius, "own_v_max": own_v_max, "source": source or "shipped",
         "max_steps": max_steps, "worlds": [w.index for w in worlds],
+        "recovery": None if recovery is None else dataclasses.asdict(recovery),
         "unreachable": [w.index for w in worlds if not reachable[w.index]],
         "split": dict(zip(("train", "validation"), barn_split([w.index for w in worlds]))), "agents": {},
     }
@@ -325,7 +330,7 @@ def run_barn_suite(options: SuiteOptions) -> Dict[str, Any]:
     return run_barn(options.models, options.out, source=options.data,
                     runs=DEFAULT_RUNS if options.runs is None else options.runs, seed=options.seed,
                     noise_std=options.noise_std, footprint_radius=options.footprint_radius,
-                    global_path=options.global_path,
+                    global_path=options.global_path, recovery=options.recovery,
                     baseline=options.baseline, jobs=options.jobs, max_steps=options.max_steps,
                     indices=indices, progress=options.progress)
 

@@ -21,6 +21,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ...config import config_to_dict
 from ...env.global_path import GlobalPathConfig
+from ...env.recovery import RecoveryConfig
 from ...sim.families import TRAINING_SEEDS, VALIDATION_SEEDS, family_names, generate_world
 from ...sim.world import World
 from ..episodes.parallel import EpisodePlayer, play_plans, resolve_jobs
@@ -106,13 +107,14 @@ def write_suite_worlds(config: GeneralizationConfig, folder: str) -> Dict[str, L
 
 def run_generalization(models: Sequence[str], out: str, config: GeneralizationConfig = None,
                        jobs: Optional[int] = 0, max_steps: Optional[int] = None, torch_threads: Optional[int] = 1,
-                       progress: bool = True, global_path: Optional[GlobalPathConfig] = None
-                       ) -> Dict[str, Dict[str, dict]]:
+                       progress: bool = True, global_path: Optional[GlobalPathConfig] = None,
+                       recovery: Optional[RecoveryConfig] = None) -> Dict[str, Dict[str, dict]]:
     """Play the suite with every model (model directories, checkpoints or 'dwa'); returns and writes the metrics.
 
     ``jobs`` worker processes (0 or None: one per core); ``max_steps`` overrides every world's step limit (for
     quick runs); ``global_path`` steers every agent along a global route on each world's map
-    (:mod:`drl_nav.env.global_path`) in every world, BARN's included."""
+    (:mod:`drl_nav.env.global_path`) in every world, BARN's included; ``recovery`` turns a stuck learned agent
+    towards the goal (:mod:`drl_nav.env.recovery`), BARN's worlds included."""
     config = config or GeneralizationConfig()
     if not models:
         raise ValueError("nothing to evaluate: give at least one model (or 'dwa')")
@@ -129,7 +131,7 @@ def run_generalization(models: Sequence[str], out: str, config: GeneralizationCo
         for ws in suite.values():
             plans += [(index, w.path, episode_plan(w, config.episodes_per_world, config.episode_seed)) for w in ws]
         plans += [(index, w.path, episode_plan(w, None, config.paper_seed)) for w in paper.values()]
-    player = EpisodePlayer(agents, max_steps, loaded, env_overrides=guided(global_path))
+    player = EpisodePlayer(agents, max_steps, loaded, env_overrides=guided(global_path), recovery=recovery)
     played = play_plans(plans, player, list(models), resolve_jobs(jobs), None, torch_threads)
     records: List[EpisodeRecord] = [r for done in played for r in done]
     metrics = suite_metrics(agents, records, family_of_world={w.name: family_of[w.path] for ws in suite.values()
@@ -139,10 +141,12 @@ def run_generalization(models: Sequence[str], out: str, config: GeneralizationCo
         add_barn(metrics, run_barn(list(models), os.path.join(out, BARN), source=config.barn_source,
                                    runs=config.barn_runs, seed=config.paper_seed, baseline=False, jobs=jobs,
                                    max_steps=max_steps, indices=select_worlds(config.barn_worlds),
-                                   progress=False, torch_threads=torch_threads, global_path=global_path))
+                                   progress=False, torch_threads=torch_threads, global_path=global_path,
+                                   recovery=recovery))
     columns = list(config.families) + [OVERALL] + list(config.paper_worlds) + [BARN]
     described = dict(_describe(config, models),
-                     global_path=None if global_path is None else config_to_dict(global_path))
+                     global_path=None if global_path is None else config_to_dict(global_path),
+                     recovery=None if recovery is None else config_to_dict(recovery))
     write_json(os.path.join(out, "generalization.json"), {"config": described, "metrics": metrics})
     table = format_table(agents, metrics, columns)
     with open(os.path.join(out, "generalization.md"), "w") as handle:
@@ -263,7 +267,8 @@ def run_generalization_suite(options: SuiteOptions) -> Dict[str, Any]:
         values["barn_source"] = options.data
     config = GeneralizationConfig(**values)
     return run_generalization(models, options.out, config, jobs=options.jobs, max_steps=options.max_steps,
-                              progress=options.progress, global_path=options.global_path)
+                              progress=options.progress, global_path=options.global_path,
+                              recovery=options.recovery)
 
 
 register_suite("generalization", run_generalization_suite,

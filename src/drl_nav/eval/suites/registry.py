@@ -22,6 +22,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from ...config import ConfigError, suggest_key
 from ...env.global_path import GlobalPathConfig
+from ...env.recovery import RecoveryConfig
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,8 @@ class SuiteOptions:
     global_path: Optional[GlobalPathConfig] = None
     """Steer every agent along a global route on each world's map (:mod:`drl_nav.env.global_path`); None: to the
     goal, as the paper's protocol does."""
+    recovery: Optional[RecoveryConfig] = None
+    """Turn a stuck learned agent towards the goal (:mod:`drl_nav.env.recovery`); None: never."""
     extra: Dict[str, Any] = field(default_factory=dict)
     """Suite-specific settings a caller passes through (keys the suite documents)."""
 
@@ -120,6 +123,11 @@ def global_path_from_cli(args: Any) -> Optional[GlobalPathConfig]:
     return GlobalPathConfig(**values)
 
 
+def recovery_from_cli(args: Any) -> Optional[RecoveryConfig]:
+    """``evaluate --recovery`` as a config (its defaults); None without it."""
+    return RecoveryConfig() if getattr(args, "recovery", False) else None
+
+
 def suite_from_cli(args: Any) -> int:
     """``evaluate --suite NAME``: the evaluate flags as :class:`SuiteOptions`; an unknown suite or bad
     data prints one error line and returns 2."""
@@ -131,7 +139,7 @@ def suite_from_cli(args: Any) -> int:
     options = SuiteOptions(models=models, out=args.out, runs=args.runs, seed=args.seed, noise_std=args.noise_std,
                            footprint_radius=args.footprint_radius, data=args.barn, baseline=not args.no_baseline,
                            jobs=args.jobs, progress=not args.no_progress,
-                           global_path=global_path_from_cli(args),
+                           global_path=global_path_from_cli(args), recovery=recovery_from_cli(args),
                            extra={"worlds": getattr(args, "barn_worlds", None)})
     try:
         suite = get_suite(args.suite)
