@@ -77,6 +77,15 @@ def test_the_speed_is_read_in_m_per_s_through_v_max():
     assert [fast.filter(state(0.06, 1.0), STILL)[1] for _ in range(3)][-1] == 0.0
 
 
+def test_a_stuck_robot_already_facing_the_goal_gets_no_turn_and_a_fresh_window():
+    rescue = StuckRecovery(RecoveryConfig(window=3, min_speed=0.05, align_angle=0.3))
+    actions = [rescue.filter(state(0.0, 0.2), STILL).tolist() for _ in range(6)]
+    assert actions == [STILL.tolist()] * 6 and rescue.recoveries == 0 and not rescue.turning
+    # The goal moves off to the side (a new waypoint): the next full window of standing still turns.
+    actions = [rescue.filter(state(0.0, 1.0), STILL).tolist() for _ in range(3)]
+    assert actions == [STILL.tolist()] * 2 + [[-1.0, 1.0]] and rescue.recoveries == 1
+
+
 def test_reset_forgets_the_watch():
     rescue = StuckRecovery(RecoveryConfig(window=3, min_speed=0.05))
     for _ in range(3):

@@ -7,8 +7,9 @@ recovery watches only the 24-value state the policy sees, so it runs alike in-pr
 and behind ROS (``test.launch recovery:=true``):
 
 * stuck: over the last ``window`` steps the state's measured forward speed averaged under ``min_speed``;
-* then the action is replaced by a turn in place (v = 0, omega = +-omega_max) towards the state's goal
-  bearing, until that bearing is within ``align_angle`` or ``max_turn_steps`` have passed;
+* then, unless the goal's bearing is already within ``align_angle``, the action is replaced by a turn in place
+  (v = 0, omega = +-omega_max) towards it, until the bearing is within ``align_angle`` or ``max_turn_steps``
+  have passed;
 * the watch then starts afresh, so the policy has ``window`` steps before the next recovery.
 
 The policy still acts on every state during a turn (its history stays unbroken); only its command is replaced.
@@ -61,7 +62,7 @@ class StuckRecovery:
         self.turning = False
         """True while a recovery turn replaces the policy's actions."""
         self.recoveries = 0
-        """Recovery turns started since the last :meth:`reset`."""
+        """Recovery turns started since the last :meth:`reset` (a stuck robot already facing the goal gets none)."""
 
     def reset(self) -> None:
         """Forget the watch (a new episode)."""
@@ -78,9 +79,11 @@ class StuckRecovery:
         bearing = float(state[ANGLE]) * 2.0 * math.pi - math.pi  # the state's (phi + pi) / (2 pi), undone
         if not self.turning and len(self._speeds) == self._speeds.maxlen \
                 and sum(self._speeds) / len(self._speeds) < self.config.min_speed:
-            self.turning = True
-            self._turn_steps = 0
-            self.recoveries += 1
+            self._speeds.clear()  # a robot already facing the goal gets no turn, and a fresh window
+            if abs(bearing) > self.config.align_angle:
+                self.turning = True
+                self._turn_steps = 0
+                self.recoveries += 1
         if self.turning:
             if abs(bearing) <= self.config.align_angle or self._turn_steps >= self.config.max_turn_steps:
                 self.turning = False
