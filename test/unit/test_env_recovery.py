@@ -147,3 +147,43 @@ def test_workers_play_with_the_players_recovery():
         assert parallel._WORKER.recovery == config
     finally:
         parallel._WORKER = None
+
+
+def test_evaluate_recovery_reaches_the_players_and_is_recorded(tmp_path, monkeypatch):
+    """``evaluate --recovery``: run.json holds the config; ``--ros`` with it is refused before anything runs."""
+    import json
+
+    from drl_nav import cli
+    from ros_fixtures import REPO_ROOT
+
+    model = str(REPO_ROOT / "models" / "td3")
+    out = tmp_path / "e"
+    with pytest.raises(SystemExit) as exited:
+        cli.main(["evaluate", "--model", model, "--world", "test2", "--episodes", "1", "--no-baseline",
+                  "--recovery", "--no-progress", "--jobs", "1", "--out", str(out)])
+    assert exited.value.code == 0
+    saved = json.loads((out / "run.json").read_text())
+    assert saved["recovery"] == {"window": 40, "min_speed": 0.04, "align_angle": 0.3, "max_turn_steps": 70}
+    assert "recoveries" in (out / "episodes.csv").read_text().splitlines()[0].split(",")
+    monkeypatch.delenv(cli.DEBUG_ENV, raising=False)
+    with pytest.raises(SystemExit) as exited:
+        cli.main(["evaluate", "--model", model, "--world", "test2", "--ros", "--recovery", "--no-progress",
+                  "--out", str(tmp_path / "r")])
+    assert exited.value.code == 1
+    assert not (tmp_path / "r").exists()
+
+
+def test_the_suite_records_its_recovery(tmp_path):
+    import json
+
+    from drl_nav.eval.suites.registry import SuiteOptions, get_suite
+    from ros_fixtures import REPO_ROOT
+
+    config = RecoveryConfig(window=5)
+    options = SuiteOptions(models=(str(REPO_ROOT / "models" / "td3"),), out=str(tmp_path / "s"), baseline=False,
+                           jobs=1, max_steps=20, progress=False, recovery=config,
+                           extra={"worlds_per_family": 1, "families": ["pillars"], "paper_worlds": [],
+                                  "worlds": "none"})
+    get_suite("generalization").run(options)
+    saved = json.loads((tmp_path / "s" / "generalization.json").read_text())
+    assert saved["config"]["recovery"]["window"] == 5
