@@ -23,6 +23,7 @@ from typing import Any, Deque
 
 import numpy as np
 
+from ..config import require_ints
 from .config import EnvConfig
 from .state import ANGLE, LINEAR_VELOCITY
 
@@ -41,10 +42,7 @@ class RecoveryConfig:
     """The turn ends after this many steps in any case (70 steps: a full turn at 1 rad/s and 0.1 s a step)."""
 
     def __post_init__(self) -> None:
-        for name in ("window", "max_turn_steps"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value or value < 1:
-                raise ValueError("%s must be an integer >= 1, got %r" % (name, value))
+        require_ints(self, (("window", 1), ("max_turn_steps", 1)))
         if not 0.0 <= self.min_speed < math.inf:
             raise ValueError("min_speed must be >= 0 m/s and finite, got %r" % (self.min_speed,))
         if not 0.0 < self.align_angle < math.pi:
