@@ -42,6 +42,14 @@ def test_rates_counts_and_means():
     assert m["mean_steps_to_goal"] == pytest.approx(150.0)
     assert m["min_clearance"] == pytest.approx(0.225)
     assert m["worst_clearance"] == 0.0
+    assert m["n_recovered"] == 0
+
+
+def test_episodes_with_a_recovery_turn_are_counted():
+    import dataclasses
+
+    records = [dataclasses.replace(record(), recoveries=n) for n in (0, 2, 1, 0)]
+    assert summarise(records)["n_recovered"] == 2
 
 
 def test_no_success_gives_no_steps_to_goal():

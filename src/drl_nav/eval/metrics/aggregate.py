@@ -33,7 +33,8 @@ def spl(records: Sequence[EpisodeRecord]) -> float:
 
 
 def summarise(records: Sequence[EpisodeRecord]) -> Dict[str, Any]:
-    """Figures over ``records`` (rates in [0, 1], lengths and clearances in m, omega in rad/s)."""
+    """Figures over ``records`` (rates in [0, 1], lengths and clearances in m, omega in rad/s; ``n_recovered``:
+    episodes with at least one stuck-robot recovery turn, :mod:`drl_nav.env.recovery`)."""
     n = len(records)
     if n == 0:
         raise ValueError("no episodes to summarise")
@@ -60,6 +61,7 @@ def summarise(records: Sequence[EpisodeRecord]) -> Dict[str, Any]:
         "mean_abs_omega": _mean([r.mean_abs_omega for r in records]),
         "min_clearance": _mean(clearances),
         "worst_clearance": float(min(clearances)) if clearances else None,
+        "n_recovered": sum(r.recoveries > 0 for r in records),
     }
 
 
