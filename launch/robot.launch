@@ -24,7 +24,7 @@
   <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="control_period" default="" doc="Sim time between two control steps, s, shared by every node (robot_limits); empty = the default."/>
   <arg name="global_path" default="false" doc="false; true: steer the agent at a waypoint 2 m along a global route over the map topic (map_server or SLAM, laser marks included) instead of straight at the goal, which needs odometry poses in that map's frame (map_frame), e.g. a localisation's pose as odom; scan: the same with no map, the route planned round the walls the laser has seen (odometry's frame is enough). The route is robot/global_plan (docs/global_path.md)."/>
-  <arg name="recovery" default="false" doc="true: when the robot has stood nearly still for 40 states (4 s at the 0.1 s control period), turn it in place towards the goal (with global_path, the waypoint), then hand back to the policy, as move_base's rotate recovery does (learned agents; docs/global_path.md)."/>
+  <arg name="recovery" default="false" doc="true: when the robot has stood nearly still for 40 states (4 s at the 0.1 s control period), turn it in place towards the goal (with global_path, the waypoint), then hand back to the policy, as move_base's rotate recovery does (learned agents; docs/recovery.md)."/>
   <arg name="map" default="/map" doc="With global_path: the nav_msgs/OccupancyGrid topic the route is planned on."/>
   <arg name="rviz" default="false" doc="Open rviz here (set its Fixed Frame to map_frame); usually it runs on the operator's machine."/>
 

@@ -29,7 +29,7 @@
   <arg name="omega_max" default="" doc="Largest turn rate, rad/s, shared by every node (robot_limits); empty = the configs' default."/>
   <arg name="control_period" default="" doc="Sim time between two control steps, s, shared by every node (robot_limits); empty = the default."/>
   <arg name="global_path" default="false" doc="false; true: steer the agent at a waypoint 2 m along a global route over the world's map (laser marks included) instead of straight at the goal, as a global planner does for a local one; scan: the same with no map, the route planned round the walls the laser has seen. The state stays the paper's 24 values; the route is robot/global_plan (docs/global_path.md)."/>
-  <arg name="recovery" default="false" doc="true: when the robot has stood nearly still for 4 s, turn it in place towards the goal (with global_path, the waypoint), then hand back to the policy, as move_base's rotate recovery does (learned agents; docs/global_path.md)."/>
+  <arg name="recovery" default="false" doc="true: when the robot has stood nearly still for 4 s, turn it in place towards the goal (with global_path, the waypoint), then hand back to the policy, as move_base's rotate recovery does (learned agents; docs/recovery.md)."/>
   <arg name="bag_dir" default="drl_nav_bags" doc="Folder of the bags of record:=true, created if missing (no shell involved); a relative path is relative to ROS_HOME (~/.ros by default)."/>
 
   <include file="$(find drl_nav)/launch/env.launch">

@@ -361,7 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="--global-path: the waypoint's distance along the route, m (default 2.0)")
     ev.add_argument("--recovery", action="store_true",
                     help="turn a learned agent in place towards the goal (or waypoint) when it has stood nearly still "
-                         "for 4 s, as move_base's rotate recovery does (drl_nav.env.recovery; docs/global_path.md)")
+                         "for 4 s, as move_base's rotate recovery does (drl_nav.env.recovery; docs/recovery.md)")
     ev.add_argument("--footprint-radius", type=float, default=None,
                     help="--suite: robot footprint radius, m (default: the robot's 0.25; a Jackal: 0.33)")
     ev.add_argument("--out", required=True,

@@ -2,7 +2,7 @@
 towards the goal's bearing, then hand control back (as move_base's rotate recovery does for a local planner).
 
 A learned policy can settle into a deadlock: in front of an obstacle with the goal (or the route's waypoint) off
-to one side, it turns a little left, a little right, and never drives (docs/global_path.md, "Recovery").  The
+to one side, it turns a little left, a little right, and never drives (docs/recovery.md).  The
 recovery watches only the 24-value state the policy sees, so it runs alike in-process (``evaluate --recovery``)
 and behind ROS (``test.launch recovery:=true``):
 
